@@ -22,6 +22,29 @@ pub const DEFAULT_DEPTH: usize = 10;
 /// How long a reliable `publish` may wait for room in a full send window.
 pub const PUBLISH_MAX_BLOCK: Duration = Duration::from_millis(100);
 
+/// Most samples a writer of ours keeps for repair (DDS `ResourceLimits`
+/// `max_samples`, set on every publisher by
+/// [`create_publisher`](super::node::create_publisher)). It is also the
+/// reliable send window: a publish waits once this many samples are
+/// unacknowledged by a reliable reader. 256 is 1.3 s of samples at 200 Hz,
+/// ten times the interval of RustDDS's fast heartbeat (100 ms) at which a
+/// reader that is behind is asked to acknowledge, and bounds a writer's
+/// history to some tens of kB instead of RustDDS's 8192 samples.
+pub const WRITER_MAX_SAMPLES: i32 = 256;
+
+/// The DDS QoS of a writer created with `profile`: the profile plus
+/// `ResourceLimits { max_samples: WRITER_MAX_SAMPLES }`.
+pub fn writer_policies(profile: &QosProfile) -> rustdds::QosPolicies {
+    let limits = rustdds::QosPolicyBuilder::new()
+        .resource_limits(rustdds::policy::ResourceLimits {
+            max_samples: WRITER_MAX_SAMPLES,
+            max_instances: 1,
+            max_samples_per_instance: WRITER_MAX_SAMPLES,
+        })
+        .build();
+    rustdds::QosPolicies::from(profile).modify_by(&limits)
+}
+
 /// Reliable, volatile, keep-last 10: the default for our publishers.
 pub const fn publisher() -> QosProfile {
     QosProfile::publisher_default()
