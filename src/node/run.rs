@@ -178,11 +178,36 @@ fn published<E: std::fmt::Display>(topic: &str, r: Result<(), E>) {
     }
 }
 
+/// glibc malloc arenas a node process uses at most, unless the
+/// environment sets `MALLOC_ARENA_MAX`.
+///
+/// glibc gives every thread that allocates its own arena (the tokio
+/// thread, RustDDS's event loop and discovery threads), each holding freed
+/// memory of its own: 4 MiB of a node's 15 MiB resident. One arena serves a
+/// node's few allocations per message with no measurable contention (see
+/// BENCHMARKS.md, "Footprint").
+pub const MALLOC_ARENAS: i32 = 1;
+
+/// Applies [`MALLOC_ARENAS`] to arenas created from now on (so call it
+/// before threads start). A no-op off glibc. The node mains call it.
+pub fn limit_malloc_arenas() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    if std::env::var_os("MALLOC_ARENA_MAX").is_none() {
+        // SAFETY: mallopt sets a malloc tunable under glibc's own lock; no
+        // memory is passed, and M_ARENA_MAX takes any positive value.
+        let ok = unsafe { libc::mallopt(libc::M_ARENA_MAX, MALLOC_ARENAS) };
+        if ok != 1 {
+            log::debug!("mallopt(M_ARENA_MAX, {MALLOC_ARENAS}) refused");
+        }
+    }
+}
+
 /// Runs the guidance node until SIGINT/SIGTERM.
 ///
 /// # Errors
 /// Invalid arguments or parameters, or the middleware failing to start.
 pub fn guidance_main<I: IntoIterator<Item = String>>(argv: I) -> Result<(), NodeError> {
+    limit_malloc_arenas();
     let args = RosArgs::parse(argv, GUIDANCE_NODE_NAME, NAMESPACE)?;
     let mut config = GuidanceConfig::default();
     apply_overrides(&args, |n, v| config.assign(n, v))?;
@@ -429,6 +454,7 @@ async fn guidance_loop(
 /// # Errors
 /// Invalid arguments or parameters, or the middleware failing to start.
 pub fn sim_main<I: IntoIterator<Item = String>>(argv: I) -> Result<(), NodeError> {
+    limit_malloc_arenas();
     let args = RosArgs::parse(argv, SIM_NODE_NAME, NAMESPACE)?;
     let mut config = SimConfig::default();
     apply_overrides(&args, |n, v| config.assign(n, v))?;
