@@ -9,13 +9,16 @@ use nalgebra::{Vector2, Vector4};
 
 use crate::angle::wrap_to_pi;
 use crate::error::GuidanceError;
-use crate::law::LawDetail;
+use crate::law::{IdealSurgeLoop, LawDetail};
 use crate::params::AdaptiveLosParams;
 use crate::path::{Path, PathErrors, PointNed};
 
 /// |zeta_t| is kept below this (radians, 85 deg). The law assumes
 /// |zeta_t| < 90 deg; at 90 deg eq. (37) needs infinite speed.
 pub const ZETA_T_MAX_RAD: f64 = 85.0 * std::f64::consts::PI / 180.0;
+
+/// tan(ZETA_T_MAX_RAD), the largest xi_t of eq. (35) (checked by a test).
+const XI_T_MAX: f64 = 11.430_052_302_761_348;
 
 /// Upper bound on RK4 sub-steps in one call.
 const MAX_SUBSTEPS: f64 = 100_000.0;
@@ -254,12 +257,47 @@ impl LawState {
     }
 }
 
+/// A step taken up to the observers (particle, errors, integration), before
+/// the references are evaluated from it.
+#[derive(Debug, Clone, Copy)]
+struct Advanced {
+    state: LawState,
+    drive: Drive,
+    errors: PathErrors,
+    particle_ned: PointNed,
+}
+
+/// The surge reference of eq. (37) and what it is built from.
+#[derive(Debug, Clone, Copy)]
+struct SurgeReference {
+    /// alpha_y, eq. (26), metres.
+    alpha_y_m: f64,
+    /// e = ye + alpha_y, metres.
+    e_m: f64,
+    /// u_rd after the optional limits, m/s.
+    u_rd_m_s: f64,
+    /// The limits clipped it.
+    limited: bool,
+}
+
 /// The adaptive LOS law of Lekkas & Fossen (2014) on a waypoint path.
 #[derive(Debug, Clone)]
 pub struct AdaptiveLos {
     params: AdaptiveLosParams,
+    /// The observers' fastest rate that does not depend on the speed, 1/s
+    /// (see [`rate_floor_per_s`]).
+    rate_floor_per_s: f64,
     path: Path,
     state: LawState,
+}
+
+/// max(kx + k3, sqrt(k2), sqrt(|k4|), 1), 1/s: the speed-independent part
+/// of the fastest observer rate, which sizes the RK4 sub-steps.
+fn rate_floor_per_s(p: &AdaptiveLosParams) -> f64 {
+    (p.kx + p.k3)
+        .max(p.k2.sqrt())
+        .max(p.k4.abs().sqrt())
+        .max(1.0)
 }
 
 impl AdaptiveLos {
@@ -272,6 +310,7 @@ impl AdaptiveLos {
         params.validate()?;
         Ok(Self {
             params,
+            rate_floor_per_s: rate_floor_per_s(&params),
             path,
             state: LawState::initial(ObserverState::default()),
         })
@@ -299,6 +338,7 @@ impl AdaptiveLos {
     pub fn set_params(&mut self, params: AdaptiveLosParams) -> Result<(), GuidanceError> {
         params.validate()?;
         self.params = params;
+        self.rate_floor_per_s = rate_floor_per_s(&params);
         let m = params.theta_y_bound_m_s;
         let o = &mut self.state.observer;
         o.theta_y_hat_m_s = o.theta_y_hat_m_s.clamp(-m, m);
@@ -379,6 +419,39 @@ impl AdaptiveLos {
         Ok(out)
     }
 
+    /// One step of Remark 1's ideal vessel, whose relative surge speed is
+    /// the reference this step produces (ur = u_rd, vr = 0; `meas.ur_m_s`
+    /// and `meas.vr_m_s` are ignored). See
+    /// [`GuidanceLaw::step_ideal`](crate::GuidanceLaw::step_ideal); here
+    /// the trial steps stop at u_rd (no heading, no current estimate) and
+    /// the last trial is the step taken, so a step costs one observer
+    /// integration per trial and one full evaluation.
+    ///
+    /// # Errors
+    /// As [`step`](Self::step).
+    pub fn step_ideal(
+        &mut self,
+        meas: &Measurement,
+        dt_s: f64,
+        surge: &mut IdealSurgeLoop,
+    ) -> Result<GuidanceOutput, GuidanceError> {
+        let mut trial = Measurement {
+            vr_m_s: 0.0,
+            ..*meas
+        };
+        let (_, advanced) = surge.solve(|ur_m_s| {
+            trial.ur_m_s = ur_m_s;
+            let a = self.advance_observers(&trial, dt_s, false)?;
+            Ok((
+                self.surge_reference(&a.state.observer, &a.drive).u_rd_m_s,
+                a,
+            ))
+        })?;
+        let (state, out) = self.finish(&advanced);
+        self.state = state;
+        Ok(out)
+    }
+
     /// `gap`: `dt_s` is a gap to skip (see [`step_after_gap`](Self::step_after_gap))
     /// rather than a step to integrate over.
     fn advance(
@@ -387,6 +460,26 @@ impl AdaptiveLos {
         dt_s: f64,
         gap: bool,
     ) -> Result<(LawState, GuidanceOutput), GuidanceError> {
+        Ok(self.finish(&self.advance_observers(meas, dt_s, gap)?))
+    }
+
+    /// The references at the end of a step, and the state to keep.
+    fn finish(&self, a: &Advanced) -> (LawState, GuidanceOutput) {
+        let out = self.evaluate(&a.state, &a.drive, &a.errors, a.particle_ned);
+        let mut st = a.state;
+        st.prev_drive = Some(a.drive);
+        st.u_rd_limited = out.u_rd_limited;
+        (st, out)
+    }
+
+    /// The step up to the observers: particle, errors, segment switch and
+    /// the integration of eqs. (17), (18), (39), (40) over `dt_s`.
+    fn advance_observers(
+        &self,
+        meas: &Measurement,
+        dt_s: f64,
+        gap: bool,
+    ) -> Result<Advanced, GuidanceError> {
         meas.validate(self.params.max_relative_speed_m_s)?;
         let max_s = if gap {
             f64::INFINITY
@@ -442,10 +535,12 @@ impl AdaptiveLos {
         } else if started {
             self.integrate(&mut st.observer, &prev, &drive, dt_s, st.u_rd_limited);
         }
-        let out = self.evaluate(&st, &drive, &errors, particle_ned);
-        st.prev_drive = Some(drive);
-        st.u_rd_limited = out.u_rd_limited;
-        Ok((st, out))
+        Ok(Advanced {
+            state: st,
+            drive,
+            errors,
+            particle_ned,
+        })
     }
 
     fn current_estimate_in(&self, o: &ObserverState, segment: usize) -> CurrentEstimate {
@@ -474,9 +569,12 @@ impl AdaptiveLos {
         } else {
             0.0
         };
-        let s = (theta_y_hat_m_s / (ur_total_m_s + sigma)).clamp(-p.s_max, p.s_max);
-        // eqs. (26)-(27)
-        p.lookahead_m * (s / (1.0 - s * s).sqrt()).clamp(-p.alpha_sat, p.alpha_sat)
+        let u = ur_total_m_s + sigma;
+        // eqs. (26)-(27) with s = theta_y_hat / u clamped to +-s_max:
+        // s / sqrt(1 - s^2) = theta / sqrt(u^2 - theta^2) for u > 0, one
+        // division and one root fewer on the observers' critical path.
+        let theta = theta_y_hat_m_s.clamp(-p.s_max * u, p.s_max * u);
+        p.lookahead_m * (theta / (u * u - theta * theta).sqrt()).clamp(-p.alpha_sat, p.alpha_sat)
     }
 
     /// Right-hand sides of eqs. (17), (18), (39), (40).
@@ -509,33 +607,62 @@ impl AdaptiveLos {
     fn integrate(&self, o: &mut ObserverState, d0: &Drive, d1: &Drive, dt_s: f64, freeze: bool) {
         let p = &self.params;
         let ur_max = d0.relative_speed_m_s().max(d1.relative_speed_m_s());
-        let fastest = (p.k1 + ur_max / p.lookahead_m)
-            .max(p.kx + p.k3)
-            .max(p.k2.sqrt())
-            .max(p.k4.abs().sqrt())
-            .max(1.0);
+        let fastest = (p.k1 + ur_max / p.lookahead_m).max(self.rate_floor_per_s);
         // Speeds are bounded by validation, so n is too; the cap is a last guard.
         let n = (dt_s * fastest / 0.2).ceil().clamp(1.0, MAX_SUBSTEPS) as usize;
         let h = dt_s / n as f64;
         let m = p.theta_y_bound_m_s;
-        let f = |x: &Vector4<f64>, tau: f64| {
-            let d = Drive::lerp(d0, d1, tau);
-            self.observer_rates(&ObserverState::from_vector(x), &d, freeze)
+        let f = |x: &Vector4<f64>, d: &Drive| {
+            self.observer_rates(&ObserverState::from_vector(x), d, freeze)
                 .to_vector()
         };
         let mut x = o.to_vector();
+        let mut d_start = *d0;
         for i in 0..n {
-            let (t0, t1) = (i as f64 / n as f64, (i as f64 + 1.0) / n as f64);
-            let th = 0.5 * (t0 + t1);
-            let k1 = f(&x, t0);
-            let k2 = f(&(x + 0.5 * h * k1), th);
-            let k3 = f(&(x + 0.5 * h * k2), th);
-            let k4 = f(&(x + h * k3), t1);
+            let d_end = if i + 1 == n {
+                *d1
+            } else {
+                Drive::lerp(d0, d1, (i as f64 + 1.0) / n as f64)
+            };
+            let d_mid = Drive::lerp(&d_start, &d_end, 0.5);
+            let k1 = f(&x, &d_start);
+            let k2 = f(&(x + 0.5 * h * k1), &d_mid);
+            let k3 = f(&(x + 0.5 * h * k2), &d_mid);
+            let k4 = f(&(x + h * k3), &d_end);
+            d_start = d_end;
             x += (k1 + 2.0 * k2 + 2.0 * k3 + k4) * (h / 6.0);
             // The continuous projection can be overshot by a discrete step.
             x[3] = x[3].clamp(-m, m);
         }
         *o = ObserverState::from_vector(&x);
+    }
+
+    /// Eqs. (26), (34)-(37): u_rd at observer state `o` and drive `d`.
+    fn surge_reference(&self, o: &ObserverState, d: &Drive) -> SurgeReference {
+        let p = &self.params;
+        let alpha_y_m = self.alpha_y_m(o.theta_y_hat_m_s, d.relative_speed_m_s());
+        let e_m = d.ye_m + alpha_y_m;
+        let (num, den) = zeta_t_parts(d, e_m, p.lookahead_m);
+        // eq. (35), corrected: xi_t = tan(zeta_t) = num / den while
+        // |zeta_t| < 90 deg (den > 0); zeta_t is clamped to +-85 deg.
+        let xi_t = if den > 0.0 && num.abs() <= XI_T_MAX * den {
+            num / den
+        } else {
+            XI_T_MAX.copysign(num.atan2(den))
+        };
+        // eq. (37), alpha_x = -theta_x_hat
+        let u_rd_raw = -d.vr_m_s * xi_t
+            + (1.0 + xi_t * xi_t).sqrt()
+                * (p.virtual_speed_m_s - o.theta_x_hat_m_s - p.kx * d.xe_m);
+        let u_rd_m_s = u_rd_raw
+            .max(p.u_rd_min_m_s.unwrap_or(f64::NEG_INFINITY))
+            .min(p.u_rd_max_m_s.unwrap_or(f64::INFINITY));
+        SurgeReference {
+            alpha_y_m,
+            e_m,
+            u_rd_m_s,
+            limited: u_rd_m_s != u_rd_raw,
+        }
     }
 
     /// Eqs. (15), (26), (34)-(37), (44)-(45) at the current state and drive.
@@ -546,35 +673,20 @@ impl AdaptiveLos {
         errors: &PathErrors,
         particle_ned: PointNed,
     ) -> GuidanceOutput {
-        let p = &self.params;
         let o = st.observer;
         let gamma_p_rad = self.path.gamma_p_rad(st.segment);
-        let ur_total = d.relative_speed_m_s();
-        // beta_r = atan2(vr, ur), eq. (4); 0 when the vessel is at rest.
-        let beta_r = d.vr_m_s.atan2(d.ur_m_s);
-        let alpha_y_m = self.alpha_y_m(o.theta_y_hat_m_s, ur_total);
-        let e = d.ye_m + alpha_y_m;
-        // eq. (15)
-        let psi_d_rad = wrap_to_pi(gamma_p_rad - beta_r + (-e / p.lookahead_m).atan());
-        // eqs. (34)-(35): xi_t = tan(zeta_t), zeta_t = beta_r + atan(e / Delta),
-        // which equals the corrected (vr Delta + ur e) / (ur Delta - vr e).
-        let zeta_t =
-            wrap_to_pi(beta_r + (e / p.lookahead_m).atan()).clamp(-ZETA_T_MAX_RAD, ZETA_T_MAX_RAD);
-        let xi_t = zeta_t.tan();
-        let alpha_x_m_s = -o.theta_x_hat_m_s;
-        // eq. (37)
-        let u_rd_raw = -d.vr_m_s * xi_t
-            + (1.0 + xi_t * xi_t).sqrt() * (p.virtual_speed_m_s + alpha_x_m_s - p.kx * d.xe_m);
-        let u_rd_m_s = u_rd_raw
-            .max(p.u_rd_min_m_s.unwrap_or(f64::NEG_INFINITY))
-            .min(p.u_rd_max_m_s.unwrap_or(f64::INFINITY));
+        let surge = self.surge_reference(&o, d);
+        let (num, den) = zeta_t_parts(d, surge.e_m, self.params.lookahead_m);
+        // eq. (15): psi_d = gamma_p - beta_r - atan(e / Delta) = gamma_p - zeta_t
+        // (before the clamp of zeta_t, which only limits eq. (37)).
+        let psi_d_rad = wrap_to_pi(gamma_p_rad - num.atan2(den));
         GuidanceOutput {
             psi_d_rad,
-            u_rd_m_s,
+            u_rd_m_s: surge.u_rd_m_s,
             errors: *errors,
             observer: o,
-            alpha_x_m_s,
-            alpha_y_m,
+            alpha_x_m_s: -o.theta_x_hat_m_s,
+            alpha_y_m: surge.alpha_y_m,
             current: Some(CurrentEstimate::from_path_frame_with(
                 o.theta_x_hat_m_s,
                 o.theta_y_hat_m_s,
@@ -586,10 +698,23 @@ impl AdaptiveLos {
             segment: st.segment,
             particle_ned,
             time_s: st.time_s,
-            u_rd_limited: u_rd_m_s != u_rd_raw,
-            current_exceeds_speed: o.theta_y_hat_m_s.abs() >= ur_total,
+            u_rd_limited: surge.limited,
+            current_exceeds_speed: o.theta_y_hat_m_s.abs() >= d.relative_speed_m_s(),
         }
     }
+}
+
+/// zeta_t = beta_r + atan(e / Delta), eq. (34), with beta_r = atan2(vr, ur)
+/// (0 at rest), is the argument of (ur + i vr)(Delta + i e): returns its
+/// imaginary and real parts (vr Delta + ur e, ur Delta - vr e), so that
+/// zeta_t = atan2(num, den) and, eq. (35) corrected, tan(zeta_t) = num / den.
+fn zeta_t_parts(d: &Drive, e_m: f64, lookahead_m: f64) -> (f64, f64) {
+    let (ur, vr) = if d.ur_m_s == 0.0 && d.vr_m_s == 0.0 {
+        (1.0, 0.0)
+    } else {
+        (d.ur_m_s, d.vr_m_s)
+    };
+    (vr * lookahead_m + ur * e_m, ur * lookahead_m - vr * e_m)
 }
 
 /// Scalar parameter projection (Krstic, Kanellakopoulos & Kokotovic 1995,
@@ -600,5 +725,56 @@ pub fn project(theta: f64, update: f64, bound: f64) -> f64 {
         0.0
     } else {
         update
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn xi_t_max_is_tan_of_zeta_t_max() {
+        assert!((XI_T_MAX - ZETA_T_MAX_RAD.tan()).abs() < 1e-12);
+    }
+
+    /// The one-atan2 form of eqs. (15), (34)-(35) against the direct one
+    /// (beta_r + atan(e / Delta), wrapped, clamped, tangent), over every
+    /// quadrant of (ur, vr) and both signs of e.
+    #[test]
+    fn zeta_t_parts_match_the_direct_formulas() {
+        let delta = 50.0;
+        for &(ur, vr) in &[
+            (5.0, 0.0),
+            (4.0, 1.5),
+            (4.0, -1.5),
+            (-3.0, 0.5),
+            (0.2, 3.0),
+            (0.0, 0.0),
+            (-2.0, -2.0),
+        ] {
+            for &e in &[0.0, 10.0, -30.0, 400.0, -400.0] {
+                let d = Drive {
+                    xe_m: 0.0,
+                    ye_m: e,
+                    ur_m_s: ur,
+                    vr_m_s: vr,
+                };
+                let (num, den) = zeta_t_parts(&d, e, delta);
+                let beta_r = f64::atan2(vr, ur);
+                let zeta = wrap_to_pi(beta_r + (e / delta).atan());
+                let diff = wrap_to_pi(num.atan2(den) - zeta);
+                assert!(diff.abs() < 1e-12, "ur {ur} vr {vr} e {e}: {diff}");
+                let xi = zeta.clamp(-ZETA_T_MAX_RAD, ZETA_T_MAX_RAD).tan();
+                let xi_ratio = if den > 0.0 && num.abs() <= XI_T_MAX * den {
+                    num / den
+                } else {
+                    XI_T_MAX.copysign(num.atan2(den))
+                };
+                assert!(
+                    (xi - xi_ratio).abs() < 1e-9 * xi.abs().max(1.0),
+                    "{xi} {xi_ratio}"
+                );
+            }
+        }
     }
 }

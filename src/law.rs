@@ -80,6 +80,37 @@ pub trait GuidanceLaw {
         self.step(meas, f64::MIN_POSITIVE)
     }
 
+    /// One step of Remark 1's ideal vessel, which tracks the heading and
+    /// surge references exactly: its relative surge speed *is* the u_rd this
+    /// step produces (ur = u_rd, vr = 0; `meas.ur_m_s` and `meas.vr_m_s`
+    /// are ignored). That is an algebraic loop, since u_rd depends on Ur
+    /// through alpha_y and the observers; `surge` solves it
+    /// (see [`IdealSurgeLoop`]).
+    ///
+    /// The default tries the step with [`preview`](Self::preview), then takes
+    /// it at the solution; a law can do better (the paper's law keeps its
+    /// last trial).
+    ///
+    /// # Errors
+    /// As [`step`](Self::step).
+    fn step_ideal(
+        &mut self,
+        meas: &Measurement,
+        dt_s: f64,
+        surge: &mut IdealSurgeLoop,
+    ) -> Result<GuidanceOutput, GuidanceError> {
+        let mut trial = Measurement {
+            vr_m_s: 0.0,
+            ..*meas
+        };
+        let (ur_m_s, ()) = surge.solve(|ur_m_s| {
+            trial.ur_m_s = ur_m_s;
+            Ok((self.preview(&trial, dt_s)?.u_rd_m_s, ()))
+        })?;
+        trial.ur_m_s = ur_m_s;
+        self.step(&trial, dt_s)
+    }
+
     /// Replaces the path; the particle restarts at its first waypoint on the
     /// next step. What each law keeps across the change is documented on the
     /// law.
@@ -91,6 +122,106 @@ pub trait GuidanceLaw {
 
     /// The path in force.
     fn path(&self) -> &Path;
+}
+
+/// Solves Remark 1's algebraic loop ur = u_rd(ur), one step after another,
+/// to [`TOL_M_S`](Self::TOL_M_S) with the secant method.
+///
+/// u_rd changes smoothly from step to step, and so does the slope of the
+/// map, so each solve starts from the linear extrapolation of the last two
+/// solutions and takes its first step with the last slope (a Newton step);
+/// near steady state the start is already a solution and one trial is
+/// enough. The solution returned is the last point tried, so a law can
+/// keep that trial as its step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IdealSurgeLoop {
+    /// The last three solutions, oldest first, m/s.
+    recent_m_s: [Option<f64>; 3],
+    /// Start of the first solve, m/s.
+    start_m_s: f64,
+    /// Last secant slope of u_rd(ur), dimensionless.
+    slope: Option<f64>,
+    /// Trials over all solves.
+    trials: u64,
+    /// Solves so far.
+    solves: u64,
+}
+
+impl IdealSurgeLoop {
+    /// |u_rd(ur) - ur| at a solution, m/s.
+    pub const TOL_M_S: f64 = 1e-12;
+
+    /// Two trials closer than this (m/s) do not update the slope.
+    const SLOPE_MIN_SPAN_M_S: f64 = 1e-9;
+
+    /// Trials per solve at most; the last is used if none met the tolerance.
+    const MAX_TRIALS: u32 = 50;
+
+    /// A loop whose first solve starts at `start_m_s` (the initial surge).
+    pub fn new(start_m_s: f64) -> Self {
+        Self {
+            recent_m_s: [None; 3],
+            start_m_s,
+            slope: None,
+            trials: 0,
+            solves: 0,
+        }
+    }
+
+    /// Mean number of trials (law evaluations) per solve.
+    pub fn trials_per_solve(&self) -> f64 {
+        self.trials as f64 / self.solves.max(1) as f64
+    }
+
+    /// Finds ur with |u_rd(ur) - ur| < `TOL_M_S`. `trial(ur)` returns u_rd
+    /// and whatever the law computed on the way; the ur returned is the
+    /// last one tried, with what its trial returned.
+    ///
+    /// # Errors
+    /// The first error of `trial`.
+    pub fn solve<T, E>(
+        &mut self,
+        mut trial: impl FnMut(f64) -> Result<(f64, T), E>,
+    ) -> Result<(f64, T), E> {
+        let mut x0 = match self.recent_m_s {
+            [Some(a), Some(b), Some(c)] => 3.0 * (c - b) + a,
+            [_, Some(b), Some(c)] => 2.0 * c - b,
+            [_, _, Some(c)] => c,
+            _ => self.start_m_s,
+        };
+        let (mut g0, mut last) = trial(x0)?;
+        let mut tried = 1;
+        let mut x = x0;
+        if (g0 - x0).abs() >= Self::TOL_M_S {
+            // Newton step on f(x) = u_rd(x) - x with the last slope, or a
+            // fixed-point step without one.
+            x = match self.slope {
+                Some(s) if (1.0 - s).abs() > 1e-3 => x0 + (g0 - x0) / (1.0 - s),
+                _ => g0,
+            };
+            while tried < Self::MAX_TRIALS {
+                let (g, out) = trial(x)?;
+                tried += 1;
+                last = out;
+                let slope = (g - g0) / (x - x0);
+                // Keep the slope for the next solve unless the two points
+                // are so close that rounding dominates it.
+                if slope.is_finite() && (x - x0).abs() > Self::SLOPE_MIN_SPAN_M_S {
+                    self.slope = Some(slope);
+                }
+                if (g - x).abs() < Self::TOL_M_S {
+                    break;
+                }
+                let next = x + (g - x) / (1.0 - slope);
+                (x0, g0) = (x, g);
+                x = if next.is_finite() { next } else { g };
+            }
+        }
+        self.recent_m_s = [self.recent_m_s[1], self.recent_m_s[2], Some(x)];
+        self.trials += u64::from(tried);
+        self.solves += 1;
+        Ok((x, last))
+    }
 }
 
 /// The guidance laws the crate offers. Parsed from and printed as the
@@ -349,6 +480,15 @@ impl GuidanceLaw for AnyLaw {
         self.inner_mut().step_after_gap(meas, gap_s)
     }
 
+    fn step_ideal(
+        &mut self,
+        meas: &Measurement,
+        dt_s: f64,
+        surge: &mut IdealSurgeLoop,
+    ) -> Result<GuidanceOutput, GuidanceError> {
+        self.inner_mut().step_ideal(meas, dt_s, surge)
+    }
+
     fn set_path(&mut self, path: Path) {
         self.inner_mut().set_path(path);
     }
@@ -383,6 +523,15 @@ impl GuidanceLaw for AdaptiveLos {
         gap_s: f64,
     ) -> Result<GuidanceOutput, GuidanceError> {
         AdaptiveLos::step_after_gap(self, meas, gap_s)
+    }
+
+    fn step_ideal(
+        &mut self,
+        meas: &Measurement,
+        dt_s: f64,
+        surge: &mut IdealSurgeLoop,
+    ) -> Result<GuidanceOutput, GuidanceError> {
+        AdaptiveLos::step_ideal(self, meas, dt_s, surge)
     }
 
     fn set_path(&mut self, path: Path) {

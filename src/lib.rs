@@ -27,7 +27,7 @@ pub mod vessel;
 
 pub use error::GuidanceError;
 pub use guidance::{AdaptiveLos, CurrentEstimate, GuidanceOutput, Measurement, ObserverState};
-pub use law::{AnyLaw, GuidanceLaw, LawDetail, LawKind, LawParams};
+pub use law::{AnyLaw, GuidanceLaw, IdealSurgeLoop, LawDetail, LawKind, LawParams};
 pub use laws::{Alos, AlosParams, Ilos, IlosParams, Los, LosParams};
 pub use params::AdaptiveLosParams;
 pub use path::{Path, PathErrors, PointNed};

@@ -6,8 +6,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::angle::wrap_to_pi;
 use crate::error::GuidanceError;
-use crate::guidance::{GuidanceOutput, Measurement};
-use crate::law::{AnyLaw, GuidanceLaw, LawKind, LawParams};
+use crate::guidance::GuidanceOutput;
+use crate::law::{AnyLaw, GuidanceLaw, IdealSurgeLoop, LawKind, LawParams};
 use crate::laws::{AlosParams, IlosParams, LosParams};
 use crate::params::AdaptiveLosParams;
 use crate::path::{Path, PointNed};
@@ -250,48 +250,6 @@ pub struct Sample {
     pub out: GuidanceOutput,
 }
 
-/// Remark 1's algebraic loop: in the ideal vessel ur = u_rd, and u_rd depends
-/// on Ur through alpha_y. Solves ur = u_rd(ur) to 1e-12 m/s with the secant
-/// method, started from the previous ur and one fixed-point step (the map
-/// contracts strongly, so plain iteration converges too; the secant needs
-/// about half the law evaluations). A non-finite secant step falls back to
-/// the fixed-point step.
-fn resolve_ideal_loop<L: GuidanceLaw + ?Sized>(
-    law: &L,
-    state: &VesselState,
-    dt_s: f64,
-) -> Result<Measurement, GuidanceError> {
-    const TOL_M_S: f64 = 1e-12;
-    let mut meas = state.measurement();
-    meas.vr_m_s = 0.0;
-    let eval = |ur: f64, meas: &mut Measurement| -> Result<f64, GuidanceError> {
-        meas.ur_m_s = ur;
-        let out = law.preview(meas, dt_s)?;
-        meas.heading_rad = out.psi_d_rad;
-        Ok(out.u_rd_m_s)
-    };
-    let mut x_prev = meas.ur_m_s;
-    let g_prev = eval(x_prev, &mut meas)?;
-    let mut f_prev = g_prev - x_prev;
-    let mut x = g_prev;
-    if f_prev.abs() >= TOL_M_S {
-        for _ in 0..50 {
-            let g = eval(x, &mut meas)?;
-            let f = g - x;
-            if f.abs() < TOL_M_S {
-                x = g;
-                break;
-            }
-            let secant = x - f * (x - x_prev) / (f - f_prev);
-            x_prev = x;
-            f_prev = f;
-            x = if secant.is_finite() { secant } else { g };
-        }
-    }
-    meas.ur_m_s = x;
-    Ok(meas)
-}
-
 /// Runs a scenario with its law (`scenario.law`) and calls `on_sample` at
 /// every step, from t = 0 to `duration_s` inclusive. Allocates nothing per
 /// step.
@@ -321,12 +279,14 @@ pub fn run_law_with<L: GuidanceLaw + ?Sized, F: FnMut(&Sample)>(
     let mut vessel = scenario.vessel();
     let dt = scenario.dt_s;
     let steps = (scenario.duration_s / dt).round() as usize;
+    // Remark 1: the ideal vessel's surge is the law's own reference.
+    let mut surge = IdealSurgeLoop::new(vessel.state.ur_m_s);
     for k in 0..=steps {
-        let meas = match vessel.mode {
-            VesselMode::Ideal => resolve_ideal_loop(law, &vessel.state, dt)?,
-            VesselMode::Autopilot(_) => vessel.state.measurement(),
+        let meas = vessel.state.measurement();
+        let out = match vessel.mode {
+            VesselMode::Ideal => law.step_ideal(&meas, dt, &mut surge)?,
+            VesselMode::Autopilot(_) => law.step(&meas, dt)?,
         };
-        let out = law.step(&meas, dt)?;
         if vessel.mode == VesselMode::Ideal {
             vessel.state.heading_rad = out.psi_d_rad;
             vessel.state.ur_m_s = out.u_rd_m_s;

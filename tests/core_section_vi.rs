@@ -152,3 +152,127 @@ fn shipped_scenario_file_is_section_vi() {
     assert_eq!((s.duration_s, s.guidance.lookahead_m), (250.0, 50.0));
     assert_eq!(s.guidance, adaptive_los::AdaptiveLosParams::default());
 }
+
+/// The paper's law wrapped so that it takes the trait's default
+/// `step_ideal` (trial with `preview`, then `step` at the solution).
+struct DefaultIdeal(adaptive_los::AdaptiveLos);
+
+impl adaptive_los::GuidanceLaw for DefaultIdeal {
+    fn kind(&self) -> adaptive_los::LawKind {
+        adaptive_los::LawKind::Adaptive
+    }
+    fn step(
+        &mut self,
+        meas: &adaptive_los::Measurement,
+        dt_s: f64,
+    ) -> Result<adaptive_los::GuidanceOutput, adaptive_los::GuidanceError> {
+        self.0.step(meas, dt_s)
+    }
+    fn preview(
+        &self,
+        meas: &adaptive_los::Measurement,
+        dt_s: f64,
+    ) -> Result<adaptive_los::GuidanceOutput, adaptive_los::GuidanceError> {
+        self.0.preview(meas, dt_s)
+    }
+    fn set_path(&mut self, path: adaptive_los::Path) {
+        self.0.set_path(path);
+    }
+    fn reset(&mut self) {
+        self.0.reset();
+    }
+    fn path(&self) -> &adaptive_los::Path {
+        self.0.path()
+    }
+}
+
+/// Remark 1's loop ur = u_rd(ur) is really closed at every step: the
+/// surge the law was stepped with (`DefaultIdeal` steps at the solution,
+/// which its `step` sees) equals the u_rd it returned to 1e-12 m/s, and
+/// the paper's law, which keeps its last trial instead of stepping again,
+/// follows the same trajectory.
+#[test]
+fn ideal_loop_is_closed_at_every_step_by_both_paths() {
+    use adaptive_los::GuidanceLaw;
+    let scenario = section_vi(VesselKind::Ideal);
+    let law =
+        || adaptive_los::AdaptiveLos::new(scenario.guidance, scenario.path().unwrap()).unwrap();
+    let mut fast = Vec::new();
+    sim::run_law_with(&scenario, &mut law(), |s| fast.push(*s)).unwrap();
+
+    /// Records the surge every committed step was taken with.
+    struct Seen(DefaultIdeal, Vec<f64>);
+    impl GuidanceLaw for Seen {
+        fn kind(&self) -> adaptive_los::LawKind {
+            self.0.kind()
+        }
+        fn step(
+            &mut self,
+            m: &adaptive_los::Measurement,
+            dt: f64,
+        ) -> Result<adaptive_los::GuidanceOutput, adaptive_los::GuidanceError> {
+            self.1.push(m.ur_m_s);
+            self.0.step(m, dt)
+        }
+        fn preview(
+            &self,
+            m: &adaptive_los::Measurement,
+            dt: f64,
+        ) -> Result<adaptive_los::GuidanceOutput, adaptive_los::GuidanceError> {
+            self.0.preview(m, dt)
+        }
+        fn set_path(&mut self, p: adaptive_los::Path) {
+            self.0.set_path(p);
+        }
+        fn reset(&mut self) {
+            self.0.reset();
+        }
+        fn path(&self) -> &adaptive_los::Path {
+            self.0.path()
+        }
+    }
+    let mut seen = Seen(DefaultIdeal(law()), Vec::new());
+    let mut slow = Vec::new();
+    sim::run_law_with(&scenario, &mut seen, |s| slow.push(*s)).unwrap();
+
+    assert_eq!(fast.len(), 25_001);
+    assert_eq!(seen.1.len(), slow.len());
+    let mut worst_loop = 0.0_f64;
+    let mut worst_path = 0.0_f64;
+    for ((f, s), ur) in fast.iter().zip(&slow).zip(&seen.1) {
+        worst_loop = worst_loop.max((s.out.u_rd_m_s - ur).abs());
+        worst_path = worst_path
+            .max((f.vessel.position_ned.x - s.vessel.position_ned.x).abs())
+            .max((f.vessel.position_ned.y - s.vessel.position_ned.y).abs())
+            .max((f.out.u_rd_m_s - s.out.u_rd_m_s).abs());
+    }
+    assert!(worst_loop < 1e-12, "|u_rd - ur| up to {worst_loop:e} m/s");
+    assert!(worst_path < 1e-9, "paths differ by up to {worst_path:e}");
+}
+
+/// The solver on a map of known slope (0.3 cos u): every solve meets the
+/// tolerance, and a smooth sequence of problems costs about two trials
+/// each (the extrapolated start and one Newton step), where plain
+/// fixed-point iteration from the previous solution would need about nine
+/// (|0.3|^9 * 1e-3 m/s of drift per step < 1e-12 m/s).
+#[test]
+fn ideal_surge_loop_solves_a_known_map() {
+    use adaptive_los::IdealSurgeLoop;
+    let mut surge = IdealSurgeLoop::new(5.0);
+    // u = a + 0.3 sin(u), with a drifting slowly, as u_rd does.
+    for k in 0..2000 {
+        let a = 5.0 + 0.5 * (-(k as f64) * 0.005).exp();
+        let (x, g) = surge
+            .solve(|x| Ok::<_, ()>((a + 0.3 * x.sin(), a + 0.3 * x.sin())))
+            .unwrap();
+        assert!(
+            (g - x).abs() < IdealSurgeLoop::TOL_M_S,
+            "step {k}: {x} -> {g}"
+        );
+    }
+    assert!(
+        surge.trials_per_solve() < 2.5,
+        "{} trials per solve",
+        surge.trials_per_solve()
+    );
+}

@@ -1,7 +1,7 @@
 """The Section VI closed loop (``sim::run_with`` of the crate) in plain
 Python around ``adaptive_los_step.AdaptiveLos``: the kinematic vessel of
 eqs. (1)-(3) in a constant current, either ``ideal`` (Remark 1: psi = psi_d,
-ur = u_rd, with the algebraic loop solved by the same secant iteration) or
+ur = u_rd, with the algebraic loop solved as in Rust: ``IdealSurgeLoop``) or
 ``autopilot`` (heading and surge lags with limits, RK4 at <= 0.01 s).
 
     samples = run("ideal")          # 250 s at dt = 0.01 s, 25 001 steps
@@ -73,32 +73,68 @@ class Vessel:
         self.x, self.y, self.psi, self.r, self.ur = x[0], x[1], wrap_to_pi(x[2]), x[3], x[4]
 
 
-def resolve_ideal_loop(law, v, dt):
-    """Remark 1: solve ur = u_rd(ur) to 1e-12 m/s (secant, as in Rust)."""
-    tol = 1e-12
-    heading = v.psi
+class IdealSurgeLoop:
+    """Remark 1: solve ur = u_rd(ur) to 1e-12 m/s each step, as
+    ``law::IdealSurgeLoop`` in Rust: start from the quadratic extrapolation
+    of the last three solutions, first step with the last slope (Newton),
+    then secant; the last trial is the step taken."""
 
-    def ev(ur):
-        nonlocal heading
-        out = law.preview(v.x, v.y, heading, ur, 0.0, dt)
-        heading = out.psi_d
-        return out.u_rd
+    TOL = 1e-12
+    SLOPE_MIN_SPAN = 1e-9
+    MAX_TRIALS = 50
 
-    x_prev = v.ur
-    g_prev = ev(x_prev)
-    f_prev = g_prev - x_prev
-    x = g_prev
-    if abs(f_prev) >= tol:
-        for _ in range(50):
-            g = ev(x)
-            f = g - x
-            if abs(f) < tol:
-                x = g
-                break
-            secant = x - f * (x - x_prev) / (f - f_prev)
-            x_prev, f_prev = x, f
-            x = secant if math.isfinite(secant) else g
-    return v.x, v.y, heading, x, 0.0
+    def __init__(self, start):
+        self.recent = []
+        self.start = start
+        self.slope = None
+
+    def solve(self, trial):
+        r = self.recent
+        if len(r) >= 3:
+            x0 = 3.0 * (r[-1] - r[-2]) + r[-3]
+        elif len(r) == 2:
+            x0 = 2.0 * r[-1] - r[-2]
+        elif r:
+            x0 = r[-1]
+        else:
+            x0 = self.start
+        g0, last = trial(x0)
+        tried = 1
+        x = x0
+        if abs(g0 - x0) >= self.TOL:
+            s = self.slope
+            x = x0 + (g0 - x0) / (1.0 - s) if s is not None and abs(1.0 - s) > 1e-3 else g0
+            while tried < self.MAX_TRIALS:
+                g, last = trial(x)
+                tried += 1
+                try:
+                    slope = (g - g0) / (x - x0)
+                except ZeroDivisionError:
+                    slope = math.nan
+                if math.isfinite(slope) and abs(x - x0) > self.SLOPE_MIN_SPAN:
+                    self.slope = slope
+                if abs(g - x) < self.TOL:
+                    break
+                try:
+                    nxt = x + (g - x) / (1.0 - slope)
+                except ZeroDivisionError:
+                    nxt = math.nan
+                x0, g0 = x, g
+                x = nxt if math.isfinite(nxt) else g
+        self.recent = (r + [x])[-3:]
+        return x, last
+
+
+def step_ideal(law, v, dt, surge):
+    """One step of the ideal vessel; keeps the law's last trial."""
+
+    def trial(ur):
+        state, out = law._advance(v.x, v.y, v.psi, ur, 0.0, dt)
+        return out.u_rd, (state, out)
+
+    _, (state, out) = surge.solve(trial)
+    law.state = state
+    return out
 
 
 def run(mode, scenario=SECTION_VI, params=None, autopilot=AUTOPILOT, on_sample=None):
@@ -113,12 +149,12 @@ def run(mode, scenario=SECTION_VI, params=None, autopilot=AUTOPILOT, on_sample=N
     dt = scenario["dt_s"]
     steps = int(math.floor(scenario["duration_s"] / dt + 0.5))
     out = None
+    surge = IdealSurgeLoop(v.ur)
     for k in range(steps + 1):
         if mode == "ideal":
-            meas = resolve_ideal_loop(law, v, dt)
+            out = step_ideal(law, v, dt, surge)
         else:
-            meas = (v.x, v.y, v.psi, v.ur, v.vr)
-        out = law.step(*meas, dt)
+            out = law.step(v.x, v.y, v.psi, v.ur, v.vr, dt)
         if mode == "ideal":
             v.psi, v.ur, v.vr = out.psi_d, out.u_rd, 0.0
         if on_sample is not None:
