@@ -236,3 +236,81 @@ async fn sim_time_from_rosgraph_clock() {
         .unwrap()
         .unwrap();
 }
+
+/// A node without `use_sim_time` has no `/clock` reader (none to match on
+/// a shared domain); switched on later, it subscribes and follows the
+/// clock, like rclpy's time source. `/clock` is remapped here so that the
+/// test above, running at the same time, cannot interfere.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn clock_subscribed_only_once_sim_time_is_on() {
+    if !inside_private_net("clock_subscribed_only_once_sim_time_is_on") {
+        return;
+    }
+    const CLOCK: &str = "/plumbing/late_clock";
+    let mut sim = node("late_clock_source", &[]);
+    let mut user = node("late_clock_user", &["-r", "/clock:=/plumbing/late_clock"]);
+    assert!(!user.use_sim_time());
+    let clock_pub = sim
+        .create_publisher::<Clock>(CLOCK, qos::publisher())
+        .unwrap();
+    // Another pair between the same participants shows discovery is done.
+    let alive_pub = user
+        .create_publisher::<Float64>("/plumbing/late_alive", qos::publisher())
+        .unwrap();
+    let alive_sub = sim
+        .create_subscription::<Float64>("/plumbing/late_alive", qos::subscription())
+        .unwrap();
+    let sim_bg = sim.spawn_background_tokio().unwrap();
+    let user_bg = user.spawn_background_tokio().unwrap();
+    tokio::time::timeout(TIMEOUT, async {
+        while alive_sub.get_publisher_count(sim.node()) == 0 {
+            tokio::time::sleep(Duration::from_millis(20)).await;
+        }
+    })
+    .await
+    .expect("participants did not discover each other");
+    // Let any /clock reader of `user` be discovered too, if there were one.
+    tokio::time::sleep(Duration::from_millis(500)).await;
+    assert_eq!(clock_pub.get_subscription_count(sim.node()), 0);
+    user.follow_clock_if_needed().unwrap();
+    assert!(user.now().unwrap() > Time::new(1_600_000_000, 0), "wall time");
+
+    user.set_param("use_sim_time", true).unwrap();
+    user.follow_clock_if_needed().unwrap();
+    let clock = user.clock();
+    assert_eq!(user.now(), None, "sim clock must not run before /clock");
+    let send = async {
+        let mut t = 500;
+        loop {
+            clock_pub
+                .publish(Clock {
+                    clock: Time::new(t, 0),
+                })
+                .ok();
+            t += 1;
+            tokio::time::sleep(Duration::from_millis(50)).await;
+        }
+    };
+    tokio::time::timeout(TIMEOUT, async {
+        tokio::select! {
+            _ = send => unreachable!(),
+            _ = clock.wait_started() => {}
+        }
+    })
+    .await
+    .expect("late /clock subscription did not start the sim clock");
+    let now = user.now().expect("started");
+    assert!(
+        now >= Time::new(500, 0) && now < Time::new(5000, 0),
+        "{now:?}"
+    );
+    assert_eq!(clock_pub.get_subscription_count(sim.node()), 1);
+
+    drop((clock_pub, alive_pub, alive_sub));
+    tokio::time::timeout(TIMEOUT, async {
+        user.shutdown(user_bg).await;
+        sim.shutdown(sim_bg).await;
+    })
+    .await
+    .expect("shutdown with a late clock feed");
+}

@@ -233,7 +233,7 @@ async fn run_guidance(
         node.fully_qualified_name(),
         config.waypoints_ne
     );
-    let result = guidance_loop(&node, &core, io, signals).await;
+    let result = guidance_loop(&mut node, &core, io, signals).await;
     // Publishers and subscriptions are gone now; stop the spinner, then the
     // participant, so nothing is torn down under a running event loop.
     node.shutdown(spinner).await;
@@ -372,7 +372,7 @@ fn log_input<T>(
 }
 
 async fn guidance_loop(
-    node: &RosNode,
+    node: &mut RosNode,
     core: &Mutex<GuidanceNode>,
     io: GuidanceIo,
     mut signals: shutdown::ShutdownSignals,
@@ -432,6 +432,9 @@ async fn guidance_loop(
                 }
             }
             _ = diag_timer.tick() => {
+                if let Err(e) = node.follow_clock_if_needed() {
+                    node.log(LogLevel::Error, &format!("use_sim_time: cannot follow /clock: {e}"));
+                }
                 let now = now_s(node);
                 let report = lock(core).report(now);
                 if report.level != last_level {
@@ -489,7 +492,7 @@ async fn run_sim(
             &format!("sensor fault injection on: {:?}", config.faults),
         );
     }
-    let result = sim_loop(&node, &core, &config, io, signals).await;
+    let result = sim_loop(&mut node, &core, &config, io, signals).await;
     let counts = lock(&core).fault_counts();
     if counts != Default::default() {
         log::info!("faults injected: {counts:?}");
@@ -506,7 +509,6 @@ struct SimIo {
     heading: Publisher<Float64>,
     velocity: Publisher<TwistStamped>,
     truth: Publisher<Vector3Stamped>,
-    clock: Publisher<Clock>,
 }
 
 impl SimIo {
@@ -518,10 +520,16 @@ impl SimIo {
             surge_ref: node.create_subscription("guidance/surge_ref", sub)?,
             position: node.create_publisher("nav/position", reliable.clone())?,
             heading: node.create_publisher("nav/heading", reliable.clone())?,
-            velocity: node.create_publisher("nav/relative_velocity", reliable.clone())?,
+            velocity: node.create_publisher("nav/relative_velocity", reliable)?,
             truth: node.create_publisher("sim/current_truth", qos::latched_publisher())?,
-            clock: node.create_publisher("/clock", reliable)?,
         })
+    }
+
+    /// The `/clock` publisher, created only while the sim publishes clock:
+    /// every `/clock` writer on a domain is matched by every node's
+    /// `/clock` reader (BENCHMARKS.md, "Fleet").
+    fn clock_publisher(node: &mut RosNode) -> Result<Publisher<Clock>, RosError> {
+        node.create_publisher("/clock", qos::publisher())
     }
 
     /// Whether a guidance node is matched both ways.
@@ -532,10 +540,10 @@ impl SimIo {
     }
 
     /// `/clock` and the current truth: not sensors, never delayed.
-    fn publish_clock_and_truth(&self, s: &SimOutput, publish_clock: bool) {
+    fn publish_clock_and_truth(&self, s: &SimOutput, clock: Option<&Publisher<Clock>>) {
         let stamp = time_from_secs(s.t_s);
-        if publish_clock {
-            published("/clock", self.clock.publish(Clock { clock: stamp }));
+        if let Some(clock) = clock {
+            published("/clock", clock.publish(Clock { clock: stamp }));
         }
         published(
             "sim/current_truth",
@@ -592,7 +600,7 @@ impl SimIo {
 }
 
 async fn sim_loop(
-    node: &RosNode,
+    node: &mut RosNode,
     core: &Mutex<SimNode>,
     config: &SimConfig,
     io: SimIo,
@@ -602,6 +610,12 @@ async fn sim_loop(
     // ways (or `wait_for_guidance_s` of wall time passed), so the run starts
     // from the configured initial conditions instead of drifting during
     // discovery.
+    let mut clock = if config.clock_published() {
+        Some(SimIo::clock_publisher(node)?)
+    } else {
+        None
+    };
+    let mut clock_failed = false;
     let wait = Duration::from_secs_f64(config.wait_for_guidance_s);
     let matched = async {
         while !io.guidance_matched(node) {
@@ -658,7 +672,17 @@ async fn sim_loop(
                     (s, sim.config().clock_published(), faulty)
                 };
                 first = false;
-                io.publish_clock_and_truth(&s, publish_clock);
+                if publish_clock && clock.is_none() && !clock_failed {
+                    // publish_clock switched on by a parameter set.
+                    match SimIo::clock_publisher(node) {
+                        Ok(p) => clock = Some(p),
+                        Err(e) => {
+                            node.log(LogLevel::Error, &format!("cannot publish /clock: {e}"));
+                            clock_failed = true;
+                        }
+                    }
+                }
+                io.publish_clock_and_truth(&s, clock.as_ref().filter(|_| publish_clock));
                 match faulty {
                     Some(d) if d.delay_s <= 0.0 && delayed.is_empty() => io.publish_nav(&d.sample),
                     Some(d) => {

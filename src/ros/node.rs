@@ -175,7 +175,8 @@ impl NodeBuilder {
     }
 
     /// Create the node (and a context from the environment, unless one was
-    /// given). Also creates the `/clock` subscription.
+    /// given). With `use_sim_time` also subscribes `/clock` (see
+    /// [`RosNode::follow_clock_if_needed`] for a later switch).
     pub fn build(self) -> Result<RosNode, RosError> {
         let fqn = self.args.fully_qualified_name();
         let (params, unused) = self.initial_params()?;
@@ -227,7 +228,7 @@ impl NodeBuilder {
                 reason: e.to_string(),
             }
         })?;
-        let mut node = context.new_node(node_name, options).map_err(|e| match e {
+        let node = context.new_node(node_name, options).map_err(|e| match e {
             ros2_client::NodeCreateError::BadParameter(reason) => RosError::Node {
                 node: fqn.clone(),
                 reason: format!("parameter rejected: {reason}"),
@@ -238,18 +239,21 @@ impl NodeBuilder {
             },
         })?;
 
-        let clock_topic = self.args.resolve_topic("/clock")?;
-        let clock_subscription =
-            create_subscription::<Clock>(&mut node, &clock_topic, qos::clock_subscription())?;
-
-        Ok(RosNode {
+        let mut ros_node = RosNode {
             node,
             context,
             args: self.args,
             clock: NodeClock::new(use_sim_time),
-            clock_subscription: Some(clock_subscription),
+            clock_subscription: None,
+            follows_clock: false,
+            late_clock_feed: None,
+            background_taken: false,
             unused_overrides: unused,
-        })
+        };
+        if use_sim_time {
+            ros_node.clock_subscription = Some(ros_node.subscribe_clock()?);
+        }
+        Ok(ros_node)
     }
 }
 
@@ -332,7 +336,13 @@ pub struct RosNode {
     context: Context,
     args: RosArgs,
     clock: NodeClock,
+    /// The `/clock` subscription, until [`RosNode::background`] takes it.
     clock_subscription: Option<Subscription<Clock>>,
+    /// A `/clock` subscription exists (made at start or later).
+    follows_clock: bool,
+    /// The feed of a subscription made after start-up.
+    late_clock_feed: Option<tokio::task::JoinHandle<()>>,
+    background_taken: bool,
     unused_overrides: Vec<String>,
 }
 
@@ -510,15 +520,50 @@ impl RosNode {
         self.now().unwrap_or_else(Time::now)
     }
 
+    fn subscribe_clock(&mut self) -> Result<Subscription<Clock>, RosError> {
+        let topic = self.args.resolve_topic("/clock")?;
+        let sub = create_subscription::<Clock>(&mut self.node, &topic, qos::clock_subscription())?;
+        self.follows_clock = true;
+        Ok(sub)
+    }
+
+    /// Subscribes `/clock` if `use_sim_time` was switched on after start-up
+    /// and no subscription exists yet, and feeds the clock from it on the
+    /// current tokio runtime. Cheap otherwise; call it now and then (the
+    /// nodes do, once a second).
+    ///
+    /// Like rclpy's time source, a node subscribes `/clock` only while it
+    /// needs it: on a shared domain every `/clock` reader is matched with
+    /// every `/clock` writer, and that meta-traffic grows with the square
+    /// of the fleet (BENCHMARKS.md, "Fleet").
+    ///
+    /// # Errors
+    /// The subscription cannot be created, or no tokio runtime is running.
+    pub fn follow_clock_if_needed(&mut self) -> Result<(), RosError> {
+        if self.follows_clock || !self.use_sim_time() {
+            return Ok(());
+        }
+        let handle = tokio::runtime::Handle::try_current().map_err(|_| RosError::NoRuntime)?;
+        let sub = self.subscribe_clock()?;
+        log::info!(
+            "{}: use_sim_time on: following /clock",
+            self.fully_qualified_name()
+        );
+        self.late_clock_feed = Some(handle.spawn(run_clock_feed(sub, self.clock.clone())));
+        Ok(())
+    }
+
     /// The background work of this node as one future: `ros2-client`'s
-    /// spinner (discovery, parameter services) and the `/clock` feed. It
-    /// ends when the node is dropped. Can be taken only once.
+    /// spinner (discovery, parameter services) and, with `use_sim_time` at
+    /// start, the `/clock` feed. It ends when the node is dropped. Can be
+    /// taken only once.
     pub fn background(&mut self) -> Result<impl Future<Output = ()> + Send + 'static, RosError> {
         let fqn = self.fully_qualified_name();
-        let clock_subscription = self
-            .clock_subscription
-            .take()
-            .ok_or_else(|| RosError::AlreadyStarted(fqn.clone()))?;
+        if self.background_taken {
+            return Err(RosError::AlreadyStarted(fqn));
+        }
+        self.background_taken = true;
+        let clock_subscription = self.clock_subscription.take();
         let spinner = self.node.spinner().map_err(|source| RosError::Create {
             what: format!("spinner for {fqn}"),
             source,
@@ -530,10 +575,15 @@ impl RosNode {
                     log::error!("{fqn}: spinner failed: {e}");
                 }
             };
-            let feed = run_clock_feed(clock_subscription, clock);
-            futures::pin_mut!(spin, feed);
-            // The spinner ends when the node is dropped; stop the feed then.
-            futures::future::select(spin, feed).await;
+            match clock_subscription {
+                Some(sub) => {
+                    let feed = run_clock_feed(sub, clock);
+                    futures::pin_mut!(spin, feed);
+                    // The spinner ends when the node is dropped; stop the feed then.
+                    futures::future::select(spin, feed).await;
+                }
+                None => spin.await,
+            }
         })
     }
 
@@ -554,7 +604,17 @@ impl RosNode {
     /// spinner at exit.
     pub async fn shutdown(self, background: tokio::task::JoinHandle<()>) {
         let fqn = self.fully_qualified_name();
-        let RosNode { node, context, .. } = self;
+        let RosNode {
+            node,
+            context,
+            late_clock_feed,
+            ..
+        } = self;
+        if let Some(feed) = late_clock_feed {
+            // Its subscription goes before the participant.
+            feed.abort();
+            let _ = feed.await;
+        }
         drop(node);
         if tokio::time::timeout(std::time::Duration::from_secs(2), background)
             .await
