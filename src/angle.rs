@@ -5,11 +5,6 @@ use std::f64::consts::{PI, TAU};
 /// Wraps an angle to (-pi, pi], the convention of eq. (45) and of every
 /// published heading.
 pub fn wrap_to_pi(angle_rad: f64) -> f64 {
-    // Already in range, the usual case on the per-step path: `rem_euclid`
-    // is a software fmod.
-    if angle_rad > -PI && angle_rad <= PI {
-        return angle_rad;
-    }
     let wrapped = (angle_rad + PI).rem_euclid(TAU) - PI;
     // rem_euclid maps +pi to -pi; the half-open interval keeps +pi.
     if wrapped <= -PI {

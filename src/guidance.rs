@@ -82,6 +82,22 @@ impl Measurement {
     }
 }
 
+/// A trial speed must be finite and at most `max_m_s` in size, as a
+/// measured one (see `Measurement::validate`).
+fn check_speed(field: &'static str, value: f64, max_m_s: f64) -> Result<(), GuidanceError> {
+    if !value.is_finite() {
+        return Err(GuidanceError::NonFiniteInput { field, value });
+    }
+    if value.abs() > max_m_s {
+        return Err(GuidanceError::SpeedOutOfRange {
+            field,
+            value,
+            max: max_m_s,
+        });
+    }
+    Ok(())
+}
+
 /// States of the two observers, in the path frame of the active segment.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ObserverState {
@@ -255,6 +271,21 @@ impl LawState {
             u_rd_limited: false,
         }
     }
+}
+
+/// A step before the relative velocity enters it (see `AdaptiveLos::prepare`).
+#[derive(Debug, Clone, Copy)]
+struct Pending {
+    /// Time, segment and observers after any segment switch or gap.
+    state: LawState,
+    /// Drive at the start of the interval; `None`: hold the new one (first
+    /// step, or a segment switch).
+    prev: Option<Drive>,
+    /// Integrate the observers over `dt_s` (not on a first step or a gap).
+    integrate: bool,
+    dt_s: f64,
+    errors: PathErrors,
+    particle_ned: PointNed,
 }
 
 /// A step taken up to the observers (particle, errors, integration), before
@@ -435,13 +466,18 @@ impl AdaptiveLos {
         dt_s: f64,
         surge: &mut IdealSurgeLoop,
     ) -> Result<GuidanceOutput, GuidanceError> {
-        let mut trial = Measurement {
-            vr_m_s: 0.0,
-            ..*meas
-        };
+        let pending = self.prepare(
+            &Measurement {
+                vr_m_s: 0.0,
+                ..*meas
+            },
+            dt_s,
+            false,
+        )?;
+        let max_speed_m_s = self.params.max_relative_speed_m_s;
         let (_, advanced) = surge.solve(|ur_m_s| {
-            trial.ur_m_s = ur_m_s;
-            let a = self.advance_observers(&trial, dt_s, false)?;
+            check_speed("ur_m_s", ur_m_s, max_speed_m_s)?;
+            let a = self.complete(&pending, ur_m_s, 0.0);
             Ok((
                 self.surge_reference(&a.state.observer, &a.drive).u_rd_m_s,
                 a,
@@ -480,6 +516,12 @@ impl AdaptiveLos {
         dt_s: f64,
         gap: bool,
     ) -> Result<Advanced, GuidanceError> {
+        Ok(self.complete(&self.prepare(meas, dt_s, gap)?, meas.ur_m_s, meas.vr_m_s))
+    }
+
+    /// The part of a step that does not depend on the relative velocity:
+    /// validation, particle, errors, segment switch, gap handling.
+    fn prepare(&self, meas: &Measurement, dt_s: f64, gap: bool) -> Result<Pending, GuidanceError> {
         meas.validate(self.params.max_relative_speed_m_s)?;
         let max_s = if gap {
             f64::INFINITY
@@ -501,13 +543,7 @@ impl AdaptiveLos {
         let errors = self
             .path
             .errors_on(meas.position_ned, particle_ned, segment);
-        let drive = Drive {
-            xe_m: errors.xe_m,
-            ye_m: errors.ye_m,
-            ur_m_s: meas.ur_m_s,
-            vr_m_s: meas.vr_m_s,
-        };
-        let mut prev = st.prev_drive.unwrap_or(drive);
+        let mut prev = st.prev_drive;
         if segment != st.segment {
             // Segment switch (beyond the paper, which treats one line). The
             // current is a property of the water: keep it, rotated into the
@@ -525,22 +561,50 @@ impl AdaptiveLos {
                 theta_y_hat_m_s: ty,
             };
             st.segment = segment;
-            prev = drive;
+            prev = None;
         }
         if started && gap {
             // Nothing measured across the gap: keep the learned current,
             // restart the error estimates from the measured errors.
             st.observer.xe_hat_m = errors.xe_m;
             st.observer.ye_hat_m = errors.ye_m;
-        } else if started {
-            self.integrate(&mut st.observer, &prev, &drive, dt_s, st.u_rd_limited);
         }
-        Ok(Advanced {
+        Ok(Pending {
             state: st,
-            drive,
+            prev,
+            integrate: started && !gap,
+            dt_s,
             errors,
             particle_ned,
         })
+    }
+
+    /// A prepared step completed with the relative velocity (ur, vr), m/s,
+    /// already validated.
+    fn complete(&self, pending: &Pending, ur_m_s: f64, vr_m_s: f64) -> Advanced {
+        let mut st = pending.state;
+        let drive = Drive {
+            xe_m: pending.errors.xe_m,
+            ye_m: pending.errors.ye_m,
+            ur_m_s,
+            vr_m_s,
+        };
+        if pending.integrate {
+            let prev = pending.prev.unwrap_or(drive);
+            self.integrate(
+                &mut st.observer,
+                &prev,
+                &drive,
+                pending.dt_s,
+                st.u_rd_limited,
+            );
+        }
+        Advanced {
+            state: st,
+            drive,
+            errors: pending.errors,
+            particle_ned: pending.particle_ned,
+        }
     }
 
     fn current_estimate_in(&self, o: &ObserverState, segment: usize) -> CurrentEstimate {

@@ -273,7 +273,10 @@ async fn clock_subscribed_only_once_sim_time_is_on() {
     tokio::time::sleep(Duration::from_millis(500)).await;
     assert_eq!(clock_pub.get_subscription_count(sim.node()), 0);
     user.follow_clock_if_needed().unwrap();
-    assert!(user.now().unwrap() > Time::new(1_600_000_000, 0), "wall time");
+    assert!(
+        user.now().unwrap() > Time::new(1_600_000_000, 0),
+        "wall time"
+    );
 
     user.set_param("use_sim_time", true).unwrap();
     user.follow_clock_if_needed().unwrap();
