@@ -134,8 +134,8 @@ async fn watch(opts: &DemoOptions) -> Result<DemoResult, NodeError> {
     let dir_sub = node.create_subscription::<Float64>("guidance/current/direction", q.clone())?;
     let surge_sub = node.create_subscription::<Float64>("guidance/surge_ref", q.clone())?;
     let heading_sub = node.create_subscription::<Float64>("nav/heading", q)?;
-    let _spinner = node.spawn_background_tokio()?;
-
+    let spinner = node.spawn_background_tokio()?;
+    let outcome = async {
     let mut errs = Box::pin(err_sub.async_stream());
     let mut speeds = Box::pin(speed_sub.async_stream());
     let mut dirs = Box::pin(dir_sub.async_stream());
@@ -178,6 +178,13 @@ async fn watch(opts: &DemoOptions) -> Result<DemoResult, NodeError> {
         }
     }
     Ok(r)
+    }
+    .await;
+    // Subscriptions go before the participant (RustDDS logs an error for
+    // entities removed after it stopped).
+    drop((err_sub, speed_sub, dir_sub, surge_sub, heading_sub));
+    node.shutdown(spinner).await;
+    outcome
 }
 
 /// The final table: the paper's Section VI values next to the measured ones.

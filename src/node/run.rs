@@ -532,11 +532,16 @@ impl SimIo {
         node.create_publisher("/clock", qos::publisher())
     }
 
-    /// Whether a guidance node is matched both ways.
-    fn guidance_matched(&self, node: &RosNode) -> bool {
-        self.position.get_subscription_count(node.node()) > 0
-            && self.heading_ref.get_publisher_count(node.node()) > 0
-            && self.surge_ref.get_publisher_count(node.node()) > 0
+    /// Whether a guidance node is there both ways: a reader of
+    /// `topics.position` and writers of both references, as DDS discovery
+    /// sees them. (Counting matches of our own endpoints instead makes
+    /// ros2-client log an ERROR at every poll before the first match.)
+    fn guidance_matched(node: &RosNode, topics: &[String; 3]) -> bool {
+        let n = node.node();
+        let [position, heading_ref, surge_ref] = topics;
+        n.subscription_count(position) > 0
+            && n.publisher_count(heading_ref) > 0
+            && n.publisher_count(surge_ref) > 0
     }
 
     /// `/clock` and the current truth: not sensors, never delayed.
@@ -617,8 +622,13 @@ async fn sim_loop(
     };
     let mut clock_failed = false;
     let wait = Duration::from_secs_f64(config.wait_for_guidance_s);
+    let topics = [
+        node.resolve_topic("nav/position")?,
+        node.resolve_topic("guidance/heading_ref")?,
+        node.resolve_topic("guidance/surge_ref")?,
+    ];
     let matched = async {
-        while !io.guidance_matched(node) {
+        while !SimIo::guidance_matched(node, &topics) {
             tokio::time::sleep(Duration::from_millis(20)).await;
         }
     };
