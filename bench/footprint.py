@@ -93,8 +93,9 @@ def main():
     ap.add_argument("--rate", type=float, default=50.0)
     ap.add_argument("--window", type=float, default=60.0)
     ap.add_argument("--warmup", type=float, default=8.0)
-    ap.add_argument("--arena-max", type=int, default=2,
-                    help="also run the Rust pair with MALLOC_ARENA_MAX=N (glibc malloc arenas); 0: skip")
+    ap.add_argument("--arena-max", type=int, default=16,
+                    help="also run the Rust pair with MALLOC_ARENA_MAX=N (glibc malloc arenas; the nodes "
+                         "use 1 unless it is set; 16 = glibc's default of 8 per core here); 0: skip")
     ap.add_argument("--out", default=os.path.join(bl.ROOT, "target", "bench", "footprint.json"))
     a = ap.parse_args()
     bl.require_private_net()

@@ -3,7 +3,7 @@
 # the rclpy anchor (Jazzy and Kilted venvs), inside a private network
 # namespace created here. See BENCHMARKS.md.
 #
-#   bench/footprint.sh                  # ~4 min
+#   bench/footprint.sh                  # ~5 min: rust pair, rust pair with glibc's default arenas, rclpy anchors
 #   bench/footprint.sh --distros jazzy --window 30
 #
 # Results: target/bench/footprint.json and a table on stdout.

@@ -10,6 +10,9 @@
 # (RustDDS 0.15 trims a writer's history to the depth only every 6 s, so a
 # subscriber joining within 6 s of a publication may first get a few older
 # samples: take the newest.)
+# Every writer keeps at most 256 samples for repair (DDS RESOURCE_LIMITS
+# max_samples; without it RustDDS keeps up to 8192 per writer whenever its
+# readers are best-effort or absent).
 # Every subscription is BEST_EFFORT, KEEP_LAST 10, VOLATILE, so it matches
 # both reliable publishers (rclpy's default) and best-effort sensor publishers.
 frames:
@@ -23,7 +26,7 @@ guidance_node:
     nav/heading:           {type: std_msgs/msg/Float64, qos: best_effort, note: psi rad}
     nav/relative_velocity: {type: geometry_msgs/msg/TwistStamped, qos: best_effort, note: "linear.x = ur, linear.y = vr, angular.z = r"}
     guidance/path:         {type: nav_msgs/msg/Path, qos: best_effort, note: "poses' position.x North, .y East; replaces the waypoints"}
-    /clock:                {type: rosgraph_msgs/msg/Clock, qos: best_effort, note: "only with use_sim_time:=true"}
+    /clock:                {type: rosgraph_msgs/msg/Clock, qos: best_effort, note: "only while use_sim_time is true (at start or set later)"}
   publishes:
     guidance/heading_ref:         {type: std_msgs/msg/Float64, qos: reliable, note: psi_d rad}
     guidance/surge_ref:           {type: std_msgs/msg/Float64, qos: reliable, note: u_rd m/s}
