@@ -128,11 +128,12 @@ pub trait GuidanceLaw {
 /// to [`TOL_M_S`](Self::TOL_M_S) with the secant method.
 ///
 /// u_rd changes smoothly from step to step, and so does the slope of the
-/// map, so each solve starts from the linear extrapolation of the last two
-/// solutions and takes its first step with the last slope (a Newton step);
-/// near steady state the start is already a solution and one trial is
-/// enough. The solution returned is the last point tried, so a law can
-/// keep that trial as its step.
+/// map, so each solve starts from the quadratic extrapolation of the last
+/// three solutions and takes its first step with the last slope (a Newton
+/// step); near steady state the start is already a solution and one trial
+/// is enough. The solution returned is the last point tried, so a law can
+/// keep that trial as its step. Keep one loop per run: it remembers the
+/// previous solves.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct IdealSurgeLoop {
     /// The last three solutions, oldest first, m/s.
