@@ -64,16 +64,8 @@ impl Measurement {
                 return Err(GuidanceError::NonFiniteInput { field, value });
             }
         }
-        for (field, value) in [("ur_m_s", self.ur_m_s), ("vr_m_s", self.vr_m_s)] {
-            if value.abs() > max_speed_m_s {
-                return Err(GuidanceError::SpeedOutOfRange {
-                    field,
-                    value,
-                    max: max_speed_m_s,
-                });
-            }
-        }
-        Ok(())
+        check_speed("ur_m_s", self.ur_m_s, max_speed_m_s)?;
+        check_speed("vr_m_s", self.vr_m_s, max_speed_m_s)
     }
 
     /// Relative speed Ur = hypot(ur, vr), eq. (4).
@@ -82,8 +74,8 @@ impl Measurement {
     }
 }
 
-/// A trial speed must be finite and at most `max_m_s` in size, as a
-/// measured one (see `Measurement::validate`).
+/// A relative speed component, measured or tried by the ideal loop, must
+/// be finite and at most `max_m_s` in size.
 fn check_speed(field: &'static str, value: f64, max_m_s: f64) -> Result<(), GuidanceError> {
     if !value.is_finite() {
         return Err(GuidanceError::NonFiniteInput { field, value });

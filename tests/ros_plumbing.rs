@@ -7,10 +7,11 @@
 
 use std::time::Duration;
 
+use adaptive_los::ros::ros2_client::Publisher;
 use adaptive_los::ros::{
     create_context,
     msg::{Clock, Float64, Header, Point, PointStamped, Time},
-    qos, ContextConfig, DiscoveryRange, NodeBuilder, RosArgs, RosNode,
+    qos, ContextConfig, DiscoveryRange, NodeBuilder, NodeClock, RosArgs, RosNode,
 };
 use futures::StreamExt;
 
@@ -176,6 +177,34 @@ async fn point_stamped_round_trip_with_remap() {
     );
 }
 
+/// Publishes `/clock` every 50 ms, from `start_s` up in 1 s steps, until
+/// `clock` has started; `Err` after [`TIMEOUT`].
+async fn publish_clock_until_started(
+    clock_pub: &Publisher<Clock>,
+    clock: &NodeClock,
+    start_s: i32,
+) -> Result<(), tokio::time::error::Elapsed> {
+    let send = async {
+        let mut t = start_s;
+        loop {
+            clock_pub
+                .publish(Clock {
+                    clock: Time::new(t, 0),
+                })
+                .ok();
+            t += 1;
+            tokio::time::sleep(Duration::from_millis(50)).await;
+        }
+    };
+    tokio::time::timeout(TIMEOUT, async {
+        tokio::select! {
+            _ = send => unreachable!(),
+            _ = clock.wait_started() => {}
+        }
+    })
+    .await
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn sim_time_from_rosgraph_clock() {
     if !inside_private_net("sim_time_from_rosgraph_clock") {
@@ -197,26 +226,9 @@ async fn sim_time_from_rosgraph_clock() {
     let clock = user.clock();
     assert_eq!(user.now(), None, "sim clock must not run before /clock");
 
-    let send = async {
-        let mut t = 100;
-        loop {
-            clock_pub
-                .publish(Clock {
-                    clock: Time::new(t, 0),
-                })
-                .ok();
-            t += 1;
-            tokio::time::sleep(Duration::from_millis(50)).await;
-        }
-    };
-    tokio::time::timeout(TIMEOUT, async {
-        tokio::select! {
-            _ = send => unreachable!(),
-            _ = clock.wait_started() => {}
-        }
-    })
-    .await
-    .expect("sim clock did not start within the timeout");
+    publish_clock_until_started(&clock_pub, &clock, 100)
+        .await
+        .expect("sim clock did not start within the timeout");
     let now = user.now().expect("started");
     assert!(
         now >= Time::new(100, 0) && now < Time::new(1000, 0),
@@ -282,26 +294,9 @@ async fn clock_subscribed_only_once_sim_time_is_on() {
     user.follow_clock_if_needed().unwrap();
     let clock = user.clock();
     assert_eq!(user.now(), None, "sim clock must not run before /clock");
-    let send = async {
-        let mut t = 500;
-        loop {
-            clock_pub
-                .publish(Clock {
-                    clock: Time::new(t, 0),
-                })
-                .ok();
-            t += 1;
-            tokio::time::sleep(Duration::from_millis(50)).await;
-        }
-    };
-    tokio::time::timeout(TIMEOUT, async {
-        tokio::select! {
-            _ = send => unreachable!(),
-            _ = clock.wait_started() => {}
-        }
-    })
-    .await
-    .expect("late /clock subscription did not start the sim clock");
+    publish_clock_until_started(&clock_pub, &clock, 500)
+        .await
+        .expect("late /clock subscription did not start the sim clock");
     let now = user.now().expect("started");
     assert!(
         now >= Time::new(500, 0) && now < Time::new(5000, 0),
