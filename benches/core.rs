@@ -19,40 +19,14 @@
 //! `bench/core.sh` runs this, checks the Python implementation of the same
 //! step against Rust outputs and prints the Rust/Python ratios.
 
+mod common;
+
 use std::hint::black_box;
 use std::time::Duration;
 
-use adaptive_los::sim::{run_law_with, run_with, Scenario, VesselKind};
-use adaptive_los::{AnyLaw, GuidanceError, GuidanceLaw, GuidanceOutput, LawKind, Measurement};
+use adaptive_los::sim::{run_with, Scenario, VesselKind};
+use adaptive_los::{AnyLaw, GuidanceLaw, LawKind, Measurement};
 use criterion::{criterion_group, criterion_main, Criterion};
-
-/// Wraps a law and records every (measurement, dt) its `step` receives.
-struct Recorder<'a> {
-    law: &'a mut AnyLaw,
-    seen: Vec<(Measurement, f64)>,
-}
-
-impl GuidanceLaw for Recorder<'_> {
-    fn kind(&self) -> LawKind {
-        self.law.kind()
-    }
-    fn step(&mut self, meas: &Measurement, dt_s: f64) -> Result<GuidanceOutput, GuidanceError> {
-        self.seen.push((*meas, dt_s));
-        self.law.step(meas, dt_s)
-    }
-    fn preview(&self, meas: &Measurement, dt_s: f64) -> Result<GuidanceOutput, GuidanceError> {
-        self.law.preview(meas, dt_s)
-    }
-    fn set_path(&mut self, path: adaptive_los::Path) {
-        self.law.set_path(path);
-    }
-    fn reset(&mut self) {
-        self.law.reset();
-    }
-    fn path(&self) -> &adaptive_los::Path {
-        self.law.path()
-    }
-}
 
 /// Section VI with `kind` and `vessel`.
 fn scenario(kind: LawKind, vessel: VesselKind) -> Scenario {
@@ -64,14 +38,7 @@ fn scenario(kind: LawKind, vessel: VesselKind) -> Scenario {
 
 /// The closed-loop inputs of `kind` on Section VI (autopilot vessel).
 fn recorded_inputs(kind: LawKind) -> Vec<(Measurement, f64)> {
-    let sc = scenario(kind, VesselKind::Autopilot);
-    let mut law = sc.build_law().expect("law");
-    let mut rec = Recorder {
-        law: &mut law,
-        seen: Vec::with_capacity(25_002),
-    };
-    run_law_with(&sc, &mut rec, |_| {}).expect("closed loop");
-    rec.seen
+    common::recorded(&scenario(kind, VesselKind::Autopilot))
 }
 
 /// The replay state of one law: its recorded inputs, the law, the next index.

@@ -22,51 +22,13 @@
 //! Without `--bench` (as under `cargo test --all-targets`) it only checks
 //! that the cases can be built and writes nothing.
 
+mod common;
+
 use std::io::Write;
 
-use adaptive_los::sim::{run_law_with, run_with, Scenario, VesselKind};
-use adaptive_los::{
-    AdaptiveLos, AdaptiveLosParams, AnyLaw, GuidanceError, GuidanceLaw, GuidanceOutput, LawKind,
-    Measurement, Path,
-};
+use adaptive_los::sim::{run_with, Scenario, VesselKind};
+use adaptive_los::{AdaptiveLos, AdaptiveLosParams, GuidanceOutput, Measurement, Path};
 use serde_json::{json, Value};
-
-struct Recorder<'a> {
-    law: &'a mut AnyLaw,
-    seen: Vec<(Measurement, f64)>,
-}
-
-impl GuidanceLaw for Recorder<'_> {
-    fn kind(&self) -> LawKind {
-        self.law.kind()
-    }
-    fn step(&mut self, meas: &Measurement, dt_s: f64) -> Result<GuidanceOutput, GuidanceError> {
-        self.seen.push((*meas, dt_s));
-        self.law.step(meas, dt_s)
-    }
-    fn preview(&self, meas: &Measurement, dt_s: f64) -> Result<GuidanceOutput, GuidanceError> {
-        self.law.preview(meas, dt_s)
-    }
-    fn set_path(&mut self, path: Path) {
-        self.law.set_path(path);
-    }
-    fn reset(&mut self) {
-        self.law.reset();
-    }
-    fn path(&self) -> &Path {
-        self.law.path()
-    }
-}
-
-fn recorded(sc: &Scenario) -> Vec<(Measurement, f64)> {
-    let mut law = sc.build_law().expect("law");
-    let mut rec = Recorder {
-        law: &mut law,
-        seen: Vec::new(),
-    };
-    run_law_with(sc, &mut rec, |_| {}).expect("closed loop");
-    rec.seen
-}
 
 fn params_json(p: &AdaptiveLosParams) -> Value {
     serde_json::to_value(p).expect("params")
@@ -192,7 +154,7 @@ fn main() {
     // The closed loop's measurements at dt = 0.01 s, taken 1, 5, 10 and 50
     // samples apart in turn (dt from 0.01 s to 0.5 s: 1 to 26 RK4
     // sub-steps), with a sway speed added.
-    let all = recorded(&poly);
+    let all = common::recorded(&poly);
     let mut poly_inputs = Vec::new();
     let (mut k, mut step_dt) = (0usize, all[0].1);
     for jump in [1usize, 5, 10, 50].iter().cycle() {
@@ -208,7 +170,7 @@ fn main() {
         assert!(!poly_inputs.is_empty());
         return;
     }
-    let vi_inputs = recorded(&section_vi);
+    let vi_inputs = common::recorded(&section_vi);
     let doc = json!({
         "generator": "cargo bench --bench reference",
         "cases": [

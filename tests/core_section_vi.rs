@@ -154,8 +154,9 @@ fn shipped_scenario_file_is_section_vi() {
 }
 
 /// The paper's law wrapped so that it takes the trait's default
-/// `step_ideal` (trial with `preview`, then `step` at the solution).
-struct DefaultIdeal(adaptive_los::AdaptiveLos);
+/// `step_ideal` (trial with `preview`, then `step` at the solution), and
+/// records the surge every committed step was taken with.
+struct DefaultIdeal(adaptive_los::AdaptiveLos, Vec<f64>);
 
 impl adaptive_los::GuidanceLaw for DefaultIdeal {
     fn kind(&self) -> adaptive_los::LawKind {
@@ -166,6 +167,7 @@ impl adaptive_los::GuidanceLaw for DefaultIdeal {
         meas: &adaptive_los::Measurement,
         dt_s: f64,
     ) -> Result<adaptive_los::GuidanceOutput, adaptive_los::GuidanceError> {
+        self.1.push(meas.ur_m_s);
         self.0.step(meas, dt_s)
     }
     fn preview(
@@ -193,45 +195,13 @@ impl adaptive_los::GuidanceLaw for DefaultIdeal {
 /// follows the same trajectory.
 #[test]
 fn ideal_loop_is_closed_at_every_step_by_both_paths() {
-    use adaptive_los::GuidanceLaw;
     let scenario = section_vi(VesselKind::Ideal);
     let law =
         || adaptive_los::AdaptiveLos::new(scenario.guidance, scenario.path().unwrap()).unwrap();
     let mut fast = Vec::new();
     sim::run_law_with(&scenario, &mut law(), |s| fast.push(*s)).unwrap();
 
-    /// Records the surge every committed step was taken with.
-    struct Seen(DefaultIdeal, Vec<f64>);
-    impl GuidanceLaw for Seen {
-        fn kind(&self) -> adaptive_los::LawKind {
-            self.0.kind()
-        }
-        fn step(
-            &mut self,
-            m: &adaptive_los::Measurement,
-            dt: f64,
-        ) -> Result<adaptive_los::GuidanceOutput, adaptive_los::GuidanceError> {
-            self.1.push(m.ur_m_s);
-            self.0.step(m, dt)
-        }
-        fn preview(
-            &self,
-            m: &adaptive_los::Measurement,
-            dt: f64,
-        ) -> Result<adaptive_los::GuidanceOutput, adaptive_los::GuidanceError> {
-            self.0.preview(m, dt)
-        }
-        fn set_path(&mut self, p: adaptive_los::Path) {
-            self.0.set_path(p);
-        }
-        fn reset(&mut self) {
-            self.0.reset();
-        }
-        fn path(&self) -> &adaptive_los::Path {
-            self.0.path()
-        }
-    }
-    let mut seen = Seen(DefaultIdeal(law()), Vec::new());
+    let mut seen = DefaultIdeal(law(), Vec::new());
     let mut slow = Vec::new();
     sim::run_law_with(&scenario, &mut seen, |s| slow.push(*s)).unwrap();
 

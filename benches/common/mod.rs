@@ -1,0 +1,46 @@
+//! Shared by the benches: the measurements a law sees in a closed loop.
+
+use adaptive_los::sim::{run_law_with, Scenario};
+use adaptive_los::{
+    AnyLaw, GuidanceError, GuidanceLaw, GuidanceOutput, LawKind, Measurement, Path,
+};
+
+/// Wraps a law and records every (measurement, dt) its `step` receives.
+struct Recorder<'a> {
+    law: &'a mut AnyLaw,
+    seen: Vec<(Measurement, f64)>,
+}
+
+impl GuidanceLaw for Recorder<'_> {
+    fn kind(&self) -> LawKind {
+        self.law.kind()
+    }
+    fn step(&mut self, meas: &Measurement, dt_s: f64) -> Result<GuidanceOutput, GuidanceError> {
+        self.seen.push((*meas, dt_s));
+        self.law.step(meas, dt_s)
+    }
+    fn preview(&self, meas: &Measurement, dt_s: f64) -> Result<GuidanceOutput, GuidanceError> {
+        self.law.preview(meas, dt_s)
+    }
+    fn set_path(&mut self, path: Path) {
+        self.law.set_path(path);
+    }
+    fn reset(&mut self) {
+        self.law.reset();
+    }
+    fn path(&self) -> &Path {
+        self.law.path()
+    }
+}
+
+/// Every (measurement, dt) the scenario's own law steps with in its closed
+/// loop (the scenario's vessel; through `step`, so an autopilot vessel).
+pub fn recorded(sc: &Scenario) -> Vec<(Measurement, f64)> {
+    let mut law = sc.build_law().expect("law");
+    let mut rec = Recorder {
+        law: &mut law,
+        seen: Vec::with_capacity((sc.duration_s / sc.dt_s) as usize + 2),
+    };
+    run_law_with(sc, &mut rec, |_| {}).expect("closed loop");
+    rec.seen
+}
