@@ -1,39 +1,13 @@
-# Sourced by the DDS benchmark scripts (bench/*.sh): re-executes the calling
-# script inside a fresh private network namespace that has only a loopback
-# interface (multicast on, 224.0.0.0/4 routed to lo), so that no DDS traffic
-# of a benchmark can leave the machine or meet another run. Same recipe as
-# tests/run_all.sh: as root `unshare --net`, otherwise
-# `unshare --user --map-root-user --net`. With PRIVATE_NET_INSIDE=1 already
-# set it only checks that lo is the only interface.
+# Sourced by the DDS benchmark scripts (bench/*.sh). `enter_private_net`
+# (from tests/private_net.sh, the recipe of tests/run_all.sh) re-executes
+# the calling script inside a fresh private network namespace with only a
+# loopback interface, so no DDS traffic of a benchmark can leave the machine
+# or meet another run.
 #
-#   source "$(dirname "$0")/netns.sh"; enter_private_net "$0" "$@"
+#   source "$ROOT/bench/netns.sh"; enter_private_net "$0" "$@"
 
-enter_private_net() {
-  local self=$1
-  shift
-  if [[ "${PRIVATE_NET_INSIDE:-}" == 1 ]]; then
-    local others
-    others="$(ip -o link show | awk -F': ' '{print $2}' | sed 's/@.*//' | grep -vx lo || true)"
-    if [[ -n "$others" ]]; then
-      echo "PRIVATE_NET_INSIDE=1 but interfaces other than lo exist: $others; refusing to run DDS" >&2
-      exit 2
-    fi
-    return 0
-  fi
-  for tool in unshare ip; do
-    command -v "$tool" >/dev/null || { echo "needs '$tool' (util-linux / iproute2)" >&2; exit 2; }
-  done
-  local ns
-  if [[ "$(id -u)" -eq 0 ]]; then ns=(unshare --net); else ns=(unshare --user --map-root-user --net); fi
-  exec "${ns[@]}" -- bash -c '
-    set -e
-    ip link set lo up
-    ip link set lo multicast on
-    ip route add 224.0.0.0/4 dev lo 2>/dev/null || true
-    export PRIVATE_NET_INSIDE=1
-    exec "$@"
-  ' private-net "$self" "$@"
-}
+source "$ROOT/tests/private_net.sh"
+
 
 # Release binaries and examples (the nodes and the ros2-client relay).
 build_release() {

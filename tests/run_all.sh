@@ -26,6 +26,7 @@ DISTROS="${RUN_ALL_DISTROS:-jazzy kilted}"
 cd "$ROOT"
 
 log() { printf '[run_all] %s\n' "$*" >&2; }
+source "$ROOT/tests/private_net.sh"
 
 # ---------------------------------------------------------------- outside --
 venv_ok() { [[ -x "$ROOT/.venv/$1/bin/python" && -f "$ROOT/.venv/$1/.installed" ]]; }
@@ -59,28 +60,9 @@ if [[ "${PRIVATE_NET_INSIDE:-}" != 1 ]]; then
     fi
   done
 
-  for tool in unshare ip; do
-    command -v "$tool" >/dev/null || { log "needs '$tool' (util-linux / iproute2)"; exit 2; }
-  done
-  if [[ "$(id -u)" -eq 0 ]]; then ns=(unshare --net); else ns=(unshare --user --map-root-user --net); fi
-  log "entering a private network namespace (${ns[*]})"
-  exec "${ns[@]}" -- bash -c '
-    set -e
-    ip link set lo up
-    ip link set lo multicast on
-    ip route add 224.0.0.0/4 dev lo 2>/dev/null || true
-    export PRIVATE_NET_INSIDE=1
-    exec "$@"
-  ' run_all "$SELF" "$@"
+  log "entering a private network namespace"
 fi
-
-# ----------------------------------------------------------------- inside --
-# Refuse to run DDS if this is not really a loopback-only namespace.
-others="$(ip -o link show | awk -F': ' '{print $2}' | sed 's/@.*//' | grep -vx lo || true)"
-if [[ -n "$others" ]]; then
-  log "PRIVATE_NET_INSIDE=1 but interfaces other than lo exist: $(echo $others); refusing to run DDS tests"
-  exit 2
-fi
+enter_private_net "$SELF" "$@"
 
 export CARGO_NET_OFFLINE=true
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-0}"

@@ -13,27 +13,11 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 
+source "$ROOT/tests/private_net.sh"
 if [[ "${PRIVATE_NET_INSIDE:-}" != 1 ]]; then
   cargo test --release --test soak --no-run
-  for tool in unshare ip; do
-    command -v "$tool" >/dev/null || { echo "soak: needs '$tool'" >&2; exit 2; }
-  done
-  if [[ "$(id -u)" -eq 0 ]]; then ns=(unshare --net); else ns=(unshare --user --map-root-user --net); fi
-  exec "${ns[@]}" -- bash -c '
-    set -e
-    ip link set lo up
-    ip link set lo multicast on
-    ip route add 224.0.0.0/4 dev lo 2>/dev/null || true
-    export PRIVATE_NET_INSIDE=1
-    exec "$@"
-  ' soak "$0" "$@"
 fi
-
-others="$(ip -o link show | awk -F': ' '{print $2}' | sed 's/@.*//' | grep -vx lo || true)"
-if [[ -n "$others" ]]; then
-  echo "soak: interfaces other than lo exist ($others); refusing to run DDS" >&2
-  exit 2
-fi
+enter_private_net "$0" "$@"
 export CARGO_NET_OFFLINE=true ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 unset ROS_LOCALHOST_ONLY
 exec cargo test --release --test soak -- --ignored --nocapture
