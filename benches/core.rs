@@ -25,7 +25,7 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use adaptive_los::sim::{run_with, Scenario, VesselKind};
-use adaptive_los::{AnyLaw, GuidanceLaw, LawKind, Measurement};
+use adaptive_los_core::{AnyLaw, GuidanceLaw, LawKind, Measurement};
 use criterion::{criterion_group, criterion_main, Criterion};
 
 /// Section VI with `kind` and `vessel`.

@@ -27,25 +27,27 @@ mod common;
 use std::io::Write;
 
 use adaptive_los::sim::{run_with, Scenario, VesselKind};
-use adaptive_los::{AdaptiveLos, AdaptiveLosParams, GuidanceOutput, Measurement, Path};
+use adaptive_los_core::{
+    AdaptiveLos, AdaptiveLosParams, AdaptiveOutput, Measurement, PointNed, WaypointPath,
+};
 use serde_json::{json, Value};
 
 fn params_json(p: &AdaptiveLosParams) -> Value {
     serde_json::to_value(p).expect("params")
 }
 
-fn output_json(o: &GuidanceOutput) -> Value {
-    let c = o.current.expect("adaptive law has a current estimate");
+fn output_json(o: &AdaptiveOutput) -> Value {
+    let (d, c) = (&o.detail, &o.detail.current);
     json!([
         o.psi_d_rad,
         o.u_rd_m_s,
         o.errors.xe_m,
         o.errors.ye_m,
-        o.observer.xe_hat_m,
-        o.observer.ye_hat_m,
-        o.observer.theta_x_hat_m_s,
-        o.observer.theta_y_hat_m_s,
-        o.alpha_y_m,
+        d.observer.xe_hat_m,
+        d.observer.ye_hat_m,
+        d.observer.theta_x_hat_m_s,
+        d.observer.theta_y_hat_m_s,
+        d.alpha_y_m,
         c.speed_m_s,
         c.direction_rad,
         c.velocity_ned_m_s.x,
@@ -61,10 +63,10 @@ fn case(
     waypoints: &[[f64; 2]],
     inputs: &[(Measurement, f64)],
 ) -> Value {
-    let path = Path::new(
+    let path = WaypointPath::new(
         waypoints
             .iter()
-            .map(|w| adaptive_los::PointNed::new(w[0], w[1]))
+            .map(|w| PointNed::new(w[0], w[1]))
             .collect(),
     )
     .expect("path");
@@ -114,8 +116,8 @@ fn scenario_json(mode: VesselKind, name: &str) -> Value {
                 v.ur_m_s,
                 s.out.psi_d_rad,
                 s.out.u_rd_m_s,
-                s.out.observer.theta_x_hat_m_s,
-                s.out.observer.theta_y_hat_m_s,
+                s.out.adaptive().map(|a| a.observer.theta_x_hat_m_s),
+                s.out.adaptive().map(|a| a.observer.theta_y_hat_m_s),
             ]));
         }
         k += 1;

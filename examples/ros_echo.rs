@@ -26,17 +26,18 @@ use adaptive_los::ros::{
         DiagnosticArray, DiagnosticStatus, Float64, Header, KeyValue, Path, Point, PointStamped,
         Pose, PoseStamped, Quaternion,
     },
-    qos, Finished, NodeBuilder, ParamValue, RosArgs, RosError, RosNode, ShutdownSignals,
+    qos, Finished, NodeBuilder, ParamError, ParamValue, RosArgs, RosError, RosNode,
+    ShutdownSignals,
 };
 use futures::StreamExt;
 
-fn validate(name: &str, value: &ParamValue) -> Result<(), String> {
+fn validate(name: &str, value: &ParamValue) -> Result<(), ParamError> {
     match name {
         "gain" => match value.as_f64() {
             Some(g) if g.is_finite() && g > 0.0 => Ok(()),
-            _ => Err(format!(
+            _ => Err(ParamError::Invalid(format!(
                 "gain must be a positive finite number, got {value}"
-            )),
+            ))),
         },
         _ => Ok(()),
     }

@@ -1,34 +1,32 @@
-//! Trajectory tracking and ocean current estimation for marine underactuated
-//! vehicles: the adaptive LOS guidance law and observers of
-//! A. M. Lekkas and T. I. Fossen, IEEE CCA 2014, with the sign corrections of
-//! `shared/paper/EQUATIONS.md`.
+//! The ROS 2 product around the guidance core `adaptive_los_core`
+//! (Lekkas & Fossen 2014, adaptive LOS with ocean current estimation; the
+//! law is restated in the repository's `docs/EQUATIONS.md`): the
+//! offline simulator, the analyses and their report files, the nodes'
+//! logic and the ROS 2 plumbing they run on.
 //!
-//! Conventions everywhere inside: local NED (x North, y East), heading
-//! clockwise from North, body x forward / y starboard, SI units, radians.
+//! Layers, each using only those below it (`docs/ARCHITECTURE.md`):
 //!
-//! The core ([`path`], [`params`], [`guidance`], [`law`], [`laws`],
-//! [`vessel`], [`sim`], [`compare`], [`montecarlo`]) is pure: no I/O, no
-//! clock reads, no ROS types. Files are written by [`output`] and [`plot`].
+//! | layer | modules |
+//! |---|---|
+//! | event loops, demo | [`shell`] |
+//! | ROS 2 plumbing (ros2-client, RustDDS) | [`ros`] |
+//! | node logic, no DDS | [`node`] |
+//! | report files, figures | [`report`] |
+//! | studies | [`analysis`] |
+//! | offline closed loop, scenarios | [`sim`] |
+//! | parameter values | [`param`] |
+//! | the law, observers, paths, vessels | `adaptive_los_core` |
+//!
+//! [`ros`] and [`node`] are side by side: the ROS plumbing knows no node
+//! logic, the node logic no DDS; only [`shell`] joins them.
 
-pub mod angle;
-pub mod compare;
-pub mod error;
-pub mod guidance;
-pub mod law;
-pub mod laws;
-pub mod montecarlo;
+pub mod analysis;
 pub mod node;
-pub mod output;
-pub mod params;
-pub mod path;
-pub mod plot;
-pub mod sim;
-pub mod vessel;
-
-pub use error::GuidanceError;
-pub use guidance::{AdaptiveLos, CurrentEstimate, GuidanceOutput, Measurement, ObserverState};
-pub use law::{AnyLaw, GuidanceLaw, IdealSurgeLoop, LawDetail, LawKind, LawParams};
-pub use laws::{Alos, AlosParams, Ilos, IlosParams, Los, LosParams};
-pub use params::AdaptiveLosParams;
-pub use path::{Path, PathErrors, PointNed};
+pub mod param;
+pub mod report;
 pub mod ros;
+pub mod shell;
+pub mod sim;
+
+/// The guidance core, re-exported so users get the same version.
+pub use adaptive_los_core;

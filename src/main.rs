@@ -2,18 +2,31 @@
 
 use std::path::PathBuf;
 
-use adaptive_los::compare;
-use adaptive_los::montecarlo::{self, McConfig, McRanges};
-use adaptive_los::node::demo::{final_table, run_demo, DemoOptions};
-use adaptive_los::node::run::{guidance_main, sim_main, NodeError, DEFAULT_LOG_FILTER};
-use adaptive_los::output::{
+use adaptive_los::adaptive_los_core::LawKind;
+use adaptive_los::analysis::compare;
+use adaptive_los::analysis::montecarlo::{self, McConfig, McRanges};
+use adaptive_los::report::plot::{self, FigureRecorder};
+use adaptive_los::report::tables::markdown_table;
+use adaptive_los::report::{
     write_comparison, write_mc_runs, write_mc_summary, write_summary, TrajectoryWriter,
 };
-use adaptive_los::plot::{self, FigureRecorder};
+use adaptive_los::shell::demo::{final_table, run_demo, DemoOptions};
+use adaptive_los::shell::{guidance_main, sim_main, NodeError, DEFAULT_LOG_FILTER};
 use adaptive_los::sim::{self, Scenario, SummaryBuilder, VesselKind};
-use adaptive_los::LawKind;
 use anyhow::{bail, Context, Result};
+use clap::builder::{PossibleValuesParser, TypedValueParser};
 use clap::{Args, Parser, Subcommand};
+
+/// `--law`: the core's names, parsed by the core.
+fn law_parser() -> impl TypedValueParser<Value = LawKind> {
+    PossibleValuesParser::new(LawKind::ALL.map(LawKind::name)).try_map(|s| s.parse::<LawKind>())
+}
+
+/// `--vessel`: the simulator's names, parsed by the simulator.
+fn vessel_parser() -> impl TypedValueParser<Value = VesselKind> {
+    PossibleValuesParser::new(VesselKind::ALL.map(VesselKind::name))
+        .try_map(|s| s.parse::<VesselKind>())
+}
 
 #[derive(Parser)]
 #[command(
@@ -59,7 +72,7 @@ enum Command {
         #[command(flatten)]
         scenario: ScenarioArgs,
         /// Guidance law (default: the scenario's, normally `adaptive`).
-        #[arg(long, value_enum)]
+        #[arg(long, value_parser = law_parser())]
         law: Option<LawKind>,
         /// Output folder for trajectory.csv, summary.json, figures.png and figures.svg.
         #[arg(long)]
@@ -80,7 +93,7 @@ enum Command {
         #[command(flatten)]
         scenario: ScenarioArgs,
         /// Guidance law (default: the scenario's, normally `adaptive`).
-        #[arg(long, value_enum)]
+        #[arg(long, value_parser = law_parser())]
         law: Option<LawKind>,
         /// Number of runs.
         #[arg(long)]
@@ -147,7 +160,7 @@ struct ScenarioArgs {
     #[arg(long, value_name = "S")]
     dt: Option<f64>,
     /// Vessel model.
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = vessel_parser())]
     vessel: Option<VesselKind>,
     /// Lower limit on the surge reference u_rd of the paper's law, m/s
     /// (default: none, as in the paper).
@@ -306,7 +319,7 @@ fn compare_laws(args: &ScenarioArgs, out: &std::path::Path) -> Result<()> {
             scenario.name, scenario.current.speed_m_s, scenario.current.direction_deg
         ),
     )?;
-    print!("{}", compare::markdown_table(&stats));
+    print!("{}", markdown_table(&stats));
     println!("wrote {}", out.display());
     Ok(())
 }

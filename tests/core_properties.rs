@@ -1,11 +1,12 @@
 //! Error-system properties of the law: Lyapunov decrease (21), the parameter
 //! projection of (18), segment switching, and robustness to any finite input.
 
-use adaptive_los::guidance::project;
 use adaptive_los::sim::{self, Scenario};
-use adaptive_los::vessel::{Vessel, VesselMode, VesselState};
-use adaptive_los::{AdaptiveLos, AdaptiveLosParams, GuidanceError, Measurement, Path, PointNed};
-use nalgebra::Vector2;
+use adaptive_los_core::math::project;
+use adaptive_los_core::vessel::{Vessel, VesselMode, VesselState};
+use adaptive_los_core::{
+    AdaptiveLos, AdaptiveLosParams, GuidanceError, Measurement, PointNed, VectorNed, WaypointPath,
+};
 use proptest::prelude::*;
 
 /// V3 = ye_tilde^2 / 2 + theta_y_tilde^2 / (2 k2), eq. (21), is
@@ -24,7 +25,7 @@ fn lyapunov_v3_never_increases_on_section_vi() {
     let mut worst_rise: f64 = 0.0;
     let mut samples = 0;
     sim::run_with(&scenario, |s| {
-        let o = s.out.observer;
+        let o = s.out.adaptive().unwrap().observer;
         assert!(o.theta_y_hat_m_s.abs() < bound, "projection became active");
         let ye_tilde = s.out.errors.ye_m - o.ye_hat_m;
         let th_tilde = theta_y - o.theta_y_hat_m_s;
@@ -59,7 +60,7 @@ fn projection_bounds_theta_y_hat_under_adversarial_inputs() {
         theta_y_bound_m_s: 1.5,
         ..AdaptiveLosParams::default()
     };
-    let path = Path::from_flat(&[0.0, 0.0, 1000.0, 0.0]).unwrap();
+    let path = WaypointPath::from_flat(&[0.0, 0.0, 1000.0, 0.0]).unwrap();
     let mut law = AdaptiveLos::new(params, path).unwrap();
     let mut hit_bound = false;
     for k in 0..20_000 {
@@ -71,7 +72,7 @@ fn projection_bounds_theta_y_hat_under_adversarial_inputs() {
             vr_m_s: -3.0 * side,
         };
         let out = law.step(&meas, 0.05).unwrap();
-        let th = out.observer.theta_y_hat_m_s;
+        let th = out.detail.observer.theta_y_hat_m_s;
         assert!(th.abs() <= 1.5 + 1e-12, "theta_y_hat = {th} at step {k}");
         hit_bound |= th.abs() > 1.5 - 1e-9;
         assert!(out.psi_d_rad.is_finite() && out.u_rd_m_s.is_finite());
@@ -89,7 +90,7 @@ fn projection_stops_only_outward_updates() {
 
 #[test]
 fn non_hurwitz_gains_are_rejected_at_construction_and_at_runtime() {
-    let path = Path::from_flat(&[0.0, 0.0, 100.0, 0.0]).unwrap();
+    let path = WaypointPath::from_flat(&[0.0, 0.0, 100.0, 0.0]).unwrap();
     let bad = AdaptiveLosParams {
         k4: -0.5,
         ..AdaptiveLosParams::default()
@@ -132,9 +133,9 @@ fn segment_switching_keeps_the_current_estimate_continuous() {
             if s.out.segment != p.out.segment {
                 switches += 1;
                 let d_speed =
-                    (s.out.current.unwrap().speed_m_s - p.out.current.unwrap().speed_m_s).abs();
-                let d_dir = (s.out.current.unwrap().direction_rad
-                    - p.out.current.unwrap().direction_rad)
+                    (s.out.current().unwrap().speed_m_s - p.out.current().unwrap().speed_m_s).abs();
+                let d_dir = (s.out.current().unwrap().direction_rad
+                    - p.out.current().unwrap().direction_rad)
                     .to_degrees()
                     .abs();
                 // One 10 ms step of observer motion, no jump.
@@ -146,8 +147,8 @@ fn segment_switching_keeps_the_current_estimate_continuous() {
                 );
             }
         }
-        if (s.out.current.unwrap().speed_m_s - 1.0).abs() < 5e-3
-            && (s.out.current.unwrap().direction_rad.to_degrees() + 40.0).abs() < 0.5
+        if (s.out.current().unwrap().speed_m_s - 1.0).abs() < 5e-3
+            && (s.out.current().unwrap().direction_rad.to_degrees() + 40.0).abs() < 0.5
         {
             settled_on_segment[s.out.segment] = true;
         }
@@ -189,9 +190,10 @@ fn sway_does_not_bias_the_current_estimate() {
         state.position_ned += dt * state.ground_velocity_ned(current);
         // u_rd matches eq. (37) with xi_t from the corrected eq. (35).
         let (ur, vr, delta) = (meas.ur_m_s, meas.vr_m_s, 50.0);
-        let e = o.errors.ye_m + o.alpha_y_m;
+        let e = o.errors.ye_m + o.detail.alpha_y_m;
         let xi = (vr * delta + ur * e) / (ur * delta - vr * e);
-        let u37 = -vr * xi + (1.0 + xi * xi).sqrt() * (5.0 + o.alpha_x_m_s - 0.5 * o.errors.xe_m);
+        let u37 =
+            -vr * xi + (1.0 + xi * xi).sqrt() * (5.0 + o.detail.alpha_x_m_s - 0.5 * o.errors.xe_m);
         assert!((o.u_rd_m_s - u37).abs() < 1e-9 * u37.abs().max(1.0));
         out = Some(o);
     }
@@ -202,16 +204,16 @@ fn sway_does_not_bias_the_current_estimate() {
         o.errors
     );
     assert!(
-        (o.current.unwrap().speed_m_s - 1.0).abs() < 1e-3,
+        (o.detail.current.speed_m_s - 1.0).abs() < 1e-3,
         "Uc_hat = {}",
-        o.current.unwrap().speed_m_s
+        o.detail.current.speed_m_s
     );
-    assert!((o.current.unwrap().direction_rad.to_degrees() + 40.0).abs() < 0.05);
+    assert!((o.detail.current.direction_rad.to_degrees() + 40.0).abs() < 0.05);
 }
 
 #[test]
 fn bad_time_steps_and_inputs_are_errors_and_leave_state_untouched() {
-    let path = Path::from_flat(&[0.0, 0.0, 100.0, 0.0]).unwrap();
+    let path = WaypointPath::from_flat(&[0.0, 0.0, 100.0, 0.0]).unwrap();
     let mut law = AdaptiveLos::new(AdaptiveLosParams::default(), path).unwrap();
     let good = Measurement {
         position_ned: PointNed::new(1.0, 5.0),
@@ -246,13 +248,13 @@ fn bad_time_steps_and_inputs_are_errors_and_leave_state_untouched() {
 fn ideal_vessel_helper_matches_kinematics() {
     let mut v = Vessel {
         state: VesselState {
-            position_ned: PointNed::zeros(),
+            position_ned: PointNed::origin(),
             heading_rad: 0.0,
             yaw_rate_rad_s: 0.0,
             ur_m_s: 0.0,
             vr_m_s: 0.0,
         },
-        current_ned_m_s: Vector2::new(1.0, 0.0),
+        current_ned_m_s: VectorNed::new(1.0, 0.0),
         mode: VesselMode::Ideal,
     };
     v.advance(0.0, 2.0, 1.0);
@@ -286,7 +288,7 @@ proptest! {
             theta_y_bound_m_s: bound,
             ..AdaptiveLosParams::default()
         };
-        let path = Path::from_flat(&[0.0, 0.0, 100.0, 30.0, 100.0, 200.0]).unwrap();
+        let path = WaypointPath::from_flat(&[0.0, 0.0, 100.0, 30.0, 100.0, 200.0]).unwrap();
         let mut law = AdaptiveLos::new(params, path).unwrap();
         for (n, e, ur, vr) in [(n, e, ur, vr), (n2, e2, ur2, vr2), (n, e2, ur, vr2)] {
             let meas = Measurement { position_ned: PointNed::new(n, e), heading_rad: psi, ur_m_s: ur, vr_m_s: vr };
@@ -299,14 +301,14 @@ proptest! {
                 Err(e) => return Err(TestCaseError::fail(e.to_string())),
             };
             let values = [
-                o.psi_d_rad, o.u_rd_m_s, o.alpha_x_m_s, o.alpha_y_m,
-                o.observer.xe_hat_m, o.observer.ye_hat_m,
-                o.observer.theta_x_hat_m_s, o.observer.theta_y_hat_m_s,
-                o.current.unwrap().speed_m_s, o.current.unwrap().direction_rad,
-                o.current.unwrap().velocity_ned_m_s.x, o.current.unwrap().velocity_ned_m_s.y,
+                o.psi_d_rad, o.u_rd_m_s, o.detail.alpha_x_m_s, o.detail.alpha_y_m,
+                o.detail.observer.xe_hat_m, o.detail.observer.ye_hat_m,
+                o.detail.observer.theta_x_hat_m_s, o.detail.observer.theta_y_hat_m_s,
+                o.detail.current.speed_m_s, o.detail.current.direction_rad,
+                o.detail.current.velocity_ned_m_s.x, o.detail.current.velocity_ned_m_s.y,
             ];
             prop_assert!(values.iter().all(|v| v.is_finite()), "{:?}", o);
-            prop_assert!(o.observer.theta_y_hat_m_s.abs() <= bound);
+            prop_assert!(o.detail.observer.theta_y_hat_m_s.abs() <= bound);
         }
     }
 }

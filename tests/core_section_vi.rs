@@ -4,6 +4,10 @@
 use adaptive_los::sim::{
     self, analytic_steady_state, Sample, Scenario, SummaryBuilder, VesselKind,
 };
+use adaptive_los_core::{
+    AdaptiveDetail, AdaptiveLos, AdaptiveOutput, GuidanceError, GuidanceLaw, Measurement,
+    WaypointPath,
+};
 
 fn final_sample(scenario: &Scenario) -> Sample {
     let mut last = None;
@@ -96,8 +100,8 @@ fn autopilot_vessel_reaches_the_same_steady_state() {
             < 0.01
     );
     assert!(ap.out.errors.xe_m.abs() < 0.01 && ap.out.errors.ye_m.abs() < 0.01);
-    assert!((ap.out.current.unwrap().speed_m_s - 1.0).abs() < 0.002);
-    assert!((ap.out.current.unwrap().direction_rad.to_degrees() + 40.0).abs() < 0.1);
+    assert!((ap.out.current().unwrap().speed_m_s - 1.0).abs() < 0.002);
+    assert!((ap.out.current().unwrap().direction_rad.to_degrees() + 40.0).abs() < 0.1);
     // The autopilot really lagged: at t = 5 s its heading is far from psi_d.
     let mut at5 = None;
     sim::run_with(&scenario, |s| {
@@ -134,7 +138,7 @@ fn time_steps_from_1_ms_to_half_a_second_converge_alike() {
             "dt {dt}"
         );
         assert!(
-            (f.out.current.unwrap().speed_m_s - 1.0).abs() < 1e-3,
+            (f.out.current().unwrap().speed_m_s - 1.0).abs() < 1e-3,
             "dt {dt}"
         );
     }
@@ -150,40 +154,33 @@ fn shipped_scenario_file_is_section_vi() {
     );
     assert_eq!((s.current.speed_m_s, s.current.direction_deg), (1.0, -40.0));
     assert_eq!((s.duration_s, s.guidance.lookahead_m), (250.0, 50.0));
-    assert_eq!(s.guidance, adaptive_los::AdaptiveLosParams::default());
+    assert_eq!(s.guidance, adaptive_los_core::AdaptiveLosParams::default());
 }
 
 /// The paper's law wrapped so that it takes the trait's default
 /// `step_ideal` (trial with `preview`, then `step` at the solution), and
 /// records the surge every committed step was taken with.
-struct DefaultIdeal(adaptive_los::AdaptiveLos, Vec<f64>);
+struct DefaultIdeal(AdaptiveLos, Vec<f64>);
 
-impl adaptive_los::GuidanceLaw for DefaultIdeal {
-    fn kind(&self) -> adaptive_los::LawKind {
-        adaptive_los::LawKind::Adaptive
+impl GuidanceLaw for DefaultIdeal {
+    type Detail = AdaptiveDetail;
+    fn name(&self) -> &'static str {
+        "adaptive"
     }
-    fn step(
-        &mut self,
-        meas: &adaptive_los::Measurement,
-        dt_s: f64,
-    ) -> Result<adaptive_los::GuidanceOutput, adaptive_los::GuidanceError> {
+    fn step(&mut self, meas: &Measurement, dt_s: f64) -> Result<AdaptiveOutput, GuidanceError> {
         self.1.push(meas.ur_m_s);
         self.0.step(meas, dt_s)
     }
-    fn preview(
-        &self,
-        meas: &adaptive_los::Measurement,
-        dt_s: f64,
-    ) -> Result<adaptive_los::GuidanceOutput, adaptive_los::GuidanceError> {
+    fn preview(&self, meas: &Measurement, dt_s: f64) -> Result<AdaptiveOutput, GuidanceError> {
         self.0.preview(meas, dt_s)
     }
-    fn set_path(&mut self, path: adaptive_los::Path) {
+    fn set_path(&mut self, path: WaypointPath) {
         self.0.set_path(path);
     }
     fn reset(&mut self) {
         self.0.reset();
     }
-    fn path(&self) -> &adaptive_los::Path {
+    fn path(&self) -> &WaypointPath {
         self.0.path()
     }
 }
@@ -196,8 +193,7 @@ impl adaptive_los::GuidanceLaw for DefaultIdeal {
 #[test]
 fn ideal_loop_is_closed_at_every_step_by_both_paths() {
     let scenario = section_vi(VesselKind::Ideal);
-    let law =
-        || adaptive_los::AdaptiveLos::new(scenario.guidance, scenario.path().unwrap()).unwrap();
+    let law = || AdaptiveLos::new(scenario.guidance, scenario.path().unwrap()).unwrap();
     let mut fast = Vec::new();
     sim::run_law_with(&scenario, &mut law(), |s| fast.push(*s)).unwrap();
 
@@ -227,7 +223,7 @@ fn ideal_loop_is_closed_at_every_step_by_both_paths() {
 /// (|0.3|^9 * 1e-3 m/s of drift per step < 1e-12 m/s).
 #[test]
 fn ideal_surge_loop_solves_a_known_map() {
-    use adaptive_los::IdealSurgeLoop;
+    use adaptive_los_core::IdealSurgeLoop;
     let mut surge = IdealSurgeLoop::new(5.0);
     // u = a + 0.3 sin(u), with a drifting slowly, as u_rd does.
     for k in 0..2000 {

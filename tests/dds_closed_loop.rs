@@ -2,7 +2,7 @@
 //! as separate processes over real DDS, Section VI at 20x. Only inside the
 //! private network namespace that `tests/run_all.sh` creates.
 
-use adaptive_los::node::demo::{final_table, run_demo, DemoOptions};
+use adaptive_los::shell::demo::{final_table, run_demo, DemoOptions};
 
 fn inside_private_net() -> bool {
     if std::env::var("PRIVATE_NET_INSIDE").as_deref() == Ok("1") {

@@ -7,18 +7,18 @@
 //!
 //! Times are the node clock in seconds, passed in (the sim's stamps here).
 
-use adaptive_los::guidance::Measurement;
-use adaptive_los::node::faults::{DelayLine, FaultConfig, StuckSensor};
 use adaptive_los::node::guidance::{
     output_is_finite, DropReason, GuidanceConfig, GuidanceNode, NoStep, NodeEvent, RelativeVelocity,
 };
-use adaptive_los::node::sim::{SimConfig, SimNode, SimOutput};
+use adaptive_los::node::vessel_sim::faults::{DelayLine, FaultConfig, StuckSensor};
+use adaptive_los::node::vessel_sim::{SimConfig, SimNode, SimOutput};
 use adaptive_los::node::{Level, Report};
 use adaptive_los::ros::ParamValue;
 use adaptive_los::sim::CurrentSpec;
-use adaptive_los::{
-    AdaptiveLos, AdaptiveLosParams, AnyLaw, GuidanceLaw, GuidanceOutput, LawKind, LawParams, Path,
-    PointNed,
+use adaptive_los_core::Measurement;
+use adaptive_los_core::{
+    AdaptiveLos, AdaptiveLosParams, AnyLaw, AnyOutput, GuidanceLaw, LawKind, LawParams, PointNed,
+    WaypointPath,
 };
 
 const DT: f64 = 0.05;
@@ -39,7 +39,7 @@ fn vel(ur: f64, vr: f64) -> RelativeVelocity {
 }
 
 /// Heading, velocity and position for time `t` (stamp = node time).
-fn feed(node: &mut GuidanceNode, t: f64, p: PointNed) -> Result<GuidanceOutput, NoStep> {
+fn feed(node: &mut GuidanceNode, t: f64, p: PointNed) -> Result<AnyOutput, NoStep> {
     node.on_heading(0.0, t).unwrap();
     node.on_velocity(vel(5.0, 0.0), t).unwrap();
     node.on_position(t, p, t)
@@ -82,7 +82,7 @@ impl Loop {
         }
     }
 
-    fn deliver(&mut self, s: &SimOutput, now: f64) -> Option<GuidanceOutput> {
+    fn deliver(&mut self, s: &SimOutput, now: f64) -> Option<AnyOutput> {
         let m = &s.measured;
         let g = &mut self.guidance;
         let _ = g.on_heading(m.heading_rad, now);
@@ -91,7 +91,7 @@ impl Loop {
     }
 
     /// Runs until the sim's time reaches `until_s`; `each` sees every output.
-    fn run_until(&mut self, until_s: f64, mut each: impl FnMut(f64, &GuidanceOutput)) {
+    fn run_until(&mut self, until_s: f64, mut each: impl FnMut(f64, &AnyOutput)) {
         let tick = self.sim.config().tick_s();
         loop {
             let s = match self.pending.take() {
@@ -126,13 +126,15 @@ impl Loop {
         }
     }
 
-    fn last(&self) -> GuidanceOutput {
+    fn last(&self) -> AnyOutput {
         *self.guidance.last_output().expect("an output")
     }
 }
 
-fn current_error(out: &GuidanceOutput, speed: f64, direction_deg: f64) -> (f64, f64) {
-    let c = out.current.expect("the adaptive law estimates the current");
+fn current_error(out: &AnyOutput, speed: f64, direction_deg: f64) -> (f64, f64) {
+    let c = out
+        .current()
+        .expect("the adaptive law estimates the current");
     let d = (c.direction_rad.to_degrees() - direction_deg + 540.0).rem_euclid(360.0) - 180.0;
     ((c.speed_m_s - speed).abs(), d.abs())
 }
@@ -281,11 +283,11 @@ fn waypoints_beyond_max_position_are_rejected() {
             &ParamValue::DoubleArray(vec![0.0, 0.0, 2e6, 0.0]),
         )
         .unwrap_err();
-    assert!(err.contains("max_position_m"), "{err}");
+    assert!(err.to_string().contains("max_position_m"), "{err}");
     let err = node
         .set_param("max_position_m", &ParamValue::Double(-1.0))
         .unwrap_err();
-    assert!(err.contains("max_position_m"), "{err}");
+    assert!(err.to_string().contains("max_position_m"), "{err}");
     assert_eq!(*node.config(), GuidanceConfig::default());
 }
 
@@ -302,8 +304,8 @@ fn a_stamp_far_back_means_the_source_restarted_and_guidance_restarts() {
         out.time_s, 0.0,
         "the particle restarted at the first waypoint"
     );
-    assert_eq!(out.observer.theta_x_hat_m_s, 0.0);
-    assert_eq!(out.observer.theta_y_hat_m_s, 0.0);
+    assert_eq!(out.adaptive().unwrap().observer.theta_x_hat_m_s, 0.0);
+    assert_eq!(out.adaptive().unwrap().observer.theta_y_hat_m_s, 0.0);
     assert_eq!(
         node.take_events(),
         vec![NodeEvent::SourceRestarted {
@@ -408,8 +410,8 @@ fn stale_position_is_reported_without_any_message_and_fresh_data_resumes() {
 fn a_long_gap_reinitialises_the_observers_and_keeps_the_current() {
     let (mut node, t) = warmed_up();
     let before = *node.last_output().unwrap();
-    assert!(before.observer.theta_x_hat_m_s.abs() > 1e-3);
-    assert!(before.observer.theta_y_hat_m_s.abs() > 1e-3);
+    assert!(before.adaptive().unwrap().observer.theta_x_hat_m_s.abs() > 1e-3);
+    assert!(before.adaptive().unwrap().observer.theta_y_hat_m_s.abs() > 1e-3);
     let _ = node.take_events();
     let t1 = t + 8.0;
     let r = node.report(t1 - 0.01);
@@ -420,15 +422,15 @@ fn a_long_gap_reinitialises_the_observers_and_keeps_the_current() {
         "particle clock ran on by the gap"
     );
     assert_eq!(
-        out.observer.theta_x_hat_m_s,
-        before.observer.theta_x_hat_m_s
+        out.adaptive().unwrap().observer.theta_x_hat_m_s,
+        before.adaptive().unwrap().observer.theta_x_hat_m_s
     );
     assert_eq!(
-        out.observer.theta_y_hat_m_s,
-        before.observer.theta_y_hat_m_s
+        out.adaptive().unwrap().observer.theta_y_hat_m_s,
+        before.adaptive().unwrap().observer.theta_y_hat_m_s
     );
-    assert_eq!(out.observer.xe_hat_m, out.errors.xe_m);
-    assert_eq!(out.observer.ye_hat_m, out.errors.ye_m);
+    assert_eq!(out.adaptive().unwrap().observer.xe_hat_m, out.errors.xe_m);
+    assert_eq!(out.adaptive().unwrap().observer.ye_hat_m, out.errors.ye_m);
     match node.take_events().as_slice() {
         [NodeEvent::ResumedAfterGap { gap_s }] => assert!((gap_s - 8.0).abs() < 1e-9, "{gap_s}"),
         other => panic!("{other:?}"),
@@ -442,12 +444,15 @@ fn a_long_gap_reinitialises_the_observers_and_keeps_the_current() {
     );
     // The step after integrates normally again.
     let next = feed(&mut node, t1 + DT, PointNed::new(70.2, 60.2)).unwrap();
-    assert_ne!(next.observer.theta_x_hat_m_s, out.observer.theta_x_hat_m_s);
+    assert_ne!(
+        next.adaptive().unwrap().observer.theta_x_hat_m_s,
+        out.adaptive().unwrap().observer.theta_x_hat_m_s
+    );
 }
 
 #[test]
 fn step_after_gap_in_the_core_and_the_fallback_of_the_comparison_laws() {
-    let path = Path::from_flat(&[0.0, 0.0, 100.0, 0.0, 100.0, 300.0]).unwrap();
+    let path = WaypointPath::from_flat(&[0.0, 0.0, 100.0, 0.0, 100.0, 300.0]).unwrap();
     let meas = |n: f64, e: f64| Measurement {
         position_ned: PointNed::new(n, e),
         heading_rad: 0.0,
@@ -465,12 +470,12 @@ fn step_after_gap_in_the_core_and_the_fallback_of_the_comparison_laws() {
     let out = law.step_after_gap(&meas(100.0, 50.0), 30.0).unwrap();
     assert_eq!(out.segment, 1);
     assert!((out.time_s - (99.0 * DT + 30.0)).abs() < 1e-9);
-    let c = out.current.unwrap();
+    let c = out.detail.current;
     assert!((c.speed_m_s - current.speed_m_s).abs() < 1e-12);
     assert!((c.direction_rad - current.direction_rad).abs() < 1e-12);
-    assert_eq!(out.observer.xe_hat_m, out.errors.xe_m);
-    assert_eq!(out.observer.ye_hat_m, out.errors.ye_m);
-    assert_ne!(out.observer.theta_x_hat_m_s, before.theta_x_hat_m_s);
+    assert_eq!(out.detail.observer.xe_hat_m, out.errors.xe_m);
+    assert_eq!(out.detail.observer.ye_hat_m, out.errors.ye_m);
+    assert_ne!(out.detail.observer.theta_x_hat_m_s, before.theta_x_hat_m_s);
     // Errors leave the state untouched.
     let snapshot = law.clone();
     assert!(law.step_after_gap(&meas(f64::NAN, 0.0), 10.0).is_err());
@@ -501,13 +506,13 @@ fn reset_after_s_must_lie_in_zero_to_max_step() {
         let err = node
             .set_param("reset_after_s", &ParamValue::Double(v))
             .unwrap_err();
-        assert!(err.contains("reset_after_s"), "{err}");
+        assert!(err.to_string().contains("reset_after_s"), "{err}");
     }
     // Lowering max_step_s below it is rejected too, with the reason.
     let err = node
         .set_param("max_step_s", &ParamValue::Double(2.0))
         .unwrap_err();
-    assert!(err.contains("reset_after_s"), "{err}");
+    assert!(err.to_string().contains("reset_after_s"), "{err}");
     node.set_param("reset_after_s", &ParamValue::Double(2.0))
         .unwrap();
     node.set_param("max_step_s", &ParamValue::Double(2.0))
@@ -522,7 +527,13 @@ fn reset_after_s_must_lie_in_zero_to_max_step() {
 #[test]
 fn zero_and_tiny_relative_speed_give_finite_bounded_outputs() {
     let (mut node, mut t) = warmed_up();
-    let theta_y = node.last_output().unwrap().observer.theta_y_hat_m_s;
+    let theta_y = node
+        .last_output()
+        .unwrap()
+        .adaptive()
+        .unwrap()
+        .observer
+        .theta_y_hat_m_s;
     assert!(theta_y.abs() > 1e-3);
     let mut exceeded = 0;
     for (k, (ur, vr)) in [
@@ -544,12 +555,12 @@ fn zero_and_tiny_relative_speed_give_finite_bounded_outputs() {
         let out = node.on_position(t, p, t).unwrap();
         assert!(output_is_finite(&out), "{out:?}");
         assert!(
-            out.alpha_y_m.abs() <= 50.0 * 1.0 + 1e-9,
+            out.adaptive().unwrap().alpha_y_m.abs() <= 50.0 * 1.0 + 1e-9,
             "{}",
-            out.alpha_y_m
+            out.adaptive().unwrap().alpha_y_m
         );
-        assert!(out.observer.theta_y_hat_m_s.abs() <= 2.5);
-        exceeded += out.current_exceeds_speed as u32;
+        assert!(out.adaptive().unwrap().observer.theta_y_hat_m_s.abs() <= 2.5);
+        exceeded += out.current_exceeds_speed() as u32;
     }
     assert!(exceeded > 1900, "{exceeded} of 2000");
     let r = node.report(t);
@@ -582,22 +593,22 @@ fn far_off_the_path_no_wind_up_and_the_estimate_recovers() {
     let (mut max_ty, mut max_tx, mut far_s, mut limited_s) = (0.0f64, 0.0f64, 0.0, 0.0);
     l.run_until(200.0, |_, o| {
         assert!(
-            o.alpha_y_m.abs() <= 50.0 + 1e-9,
+            o.adaptive().unwrap().alpha_y_m.abs() <= 50.0 + 1e-9,
             "alpha_y saturates at Delta"
         );
-        max_ty = max_ty.max(o.observer.theta_y_hat_m_s.abs());
-        max_tx = max_tx.max(o.observer.theta_x_hat_m_s.abs());
+        max_ty = max_ty.max(o.adaptive().unwrap().observer.theta_y_hat_m_s.abs());
+        max_tx = max_tx.max(o.adaptive().unwrap().observer.theta_x_hat_m_s.abs());
         if o.errors.ye_m.abs() > 1000.0 {
             far_s += DT;
         }
-        if o.u_rd_limited {
+        if o.u_rd_limited() {
             limited_s += DT;
         }
     });
     let mid = l.last();
     println!(
         "after 200 s: ye = {:.1} m, xe = {:.1} m, theta_x_hat = {:.3}, theta_y_hat = {:.3} (max |.| {max_tx:.3}, {max_ty:.3}), {far_s:.0} s beyond 1 km, u_rd limited {limited_s:.0} s",
-        mid.errors.ye_m, mid.errors.xe_m, mid.observer.theta_x_hat_m_s, mid.observer.theta_y_hat_m_s
+        mid.errors.ye_m, mid.errors.xe_m, mid.adaptive().unwrap().observer.theta_x_hat_m_s, mid.adaptive().unwrap().observer.theta_y_hat_m_s
     );
     assert!(far_s >= 100.0, "{far_s}");
     assert!(limited_s >= 190.0, "{limited_s}");
@@ -640,8 +651,8 @@ fn current_faster_than_the_vessel_stays_bounded_and_is_reported() {
     let mut max_ty = 0.0f64;
     let mut exceeded = 0;
     l.run_until(300.0, |_, o| {
-        max_ty = max_ty.max(o.observer.theta_y_hat_m_s.abs());
-        exceeded += o.current_exceeds_speed as u32;
+        max_ty = max_ty.max(o.adaptive().unwrap().observer.theta_y_hat_m_s.abs());
+        exceeded += o.current_exceeds_speed() as u32;
     });
     let r = l.guidance.report(300.0);
     println!(
@@ -667,14 +678,17 @@ fn theta_x_hat_is_frozen_while_u_rd_is_limited() {
     l.run_until(150.0, |_, _| {});
     let converged = l.last();
     let (de, _) = current_error(&converged, 1.0, -40.0);
-    assert!(de < 0.01 && !converged.u_rd_limited);
+    assert!(de < 0.01 && !converged.u_rd_limited());
     // The vessel can do only 5.2 m/s; the steady state needs 5.47 m/s.
     l.guidance
         .set_param("u_rd_max_m_s", &ParamValue::Double(5.2))
         .unwrap();
     let mut limited = Vec::new();
     l.run_until(250.0, |_, o| {
-        limited.push((o.u_rd_limited, o.observer.theta_x_hat_m_s))
+        limited.push((
+            o.u_rd_limited(),
+            o.adaptive().unwrap().observer.theta_x_hat_m_s,
+        ))
     });
     let first = limited.iter().position(|(lim, _)| *lim).unwrap();
     let stretch = &limited[first + 1..];
@@ -689,15 +703,20 @@ fn theta_x_hat_is_frozen_while_u_rd_is_limited() {
         "limited for {:.0} s: xe grew to {:.1} m, theta_x_hat {:.6} -> {:.6}",
         stretch.len() as f64 * DT,
         during.errors.xe_m,
-        converged.observer.theta_x_hat_m_s,
-        during.observer.theta_x_hat_m_s
+        converged.adaptive().unwrap().observer.theta_x_hat_m_s,
+        during.adaptive().unwrap().observer.theta_x_hat_m_s
     );
     assert!(
         during.errors.xe_m < -10.0,
         "the vessel fell behind: {}",
         during.errors.xe_m
     );
-    assert!((during.observer.theta_x_hat_m_s - converged.observer.theta_x_hat_m_s).abs() < 0.01);
+    assert!(
+        (during.adaptive().unwrap().observer.theta_x_hat_m_s
+            - converged.adaptive().unwrap().observer.theta_x_hat_m_s)
+            .abs()
+            < 0.01
+    );
     l.guidance
         .set_param("u_rd_max_m_s", &ParamValue::Double(20.0))
         .unwrap();

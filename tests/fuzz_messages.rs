@@ -9,15 +9,15 @@
 //! longer.
 
 use adaptive_los::node::guidance::{
-    output_is_finite, path_msg_to_flat, GuidanceConfig, GuidanceNode, NoStep, RelativeVelocity,
-    WAYPOINTS,
+    output_is_finite, GuidanceConfig, GuidanceNode, Input, NoStep, RelativeVelocity, WAYPOINTS,
 };
 use adaptive_los::ros::msg::{
     Float64, Header, Path, Point, PointStamped, Pose, PoseStamped, Quaternion, Time, Twist,
     TwistStamped, Vector3,
 };
 use adaptive_los::ros::ParamValue;
-use adaptive_los::PointNed;
+use adaptive_los::shell::convert;
+use adaptive_los_core::PointNed;
 use byteorder::{BigEndian, ByteOrder, LittleEndian};
 use proptest::prelude::*;
 use rustdds::cdr_encoding;
@@ -55,7 +55,7 @@ fn live_node() -> GuidanceNode {
 
 /// Checks one position result: an output is finite, and so is every
 /// diagnostics value that is a number.
-fn check(node: &mut GuidanceNode, r: Result<adaptive_los::GuidanceOutput, NoStep>, now: f64) {
+fn check(node: &mut GuidanceNode, r: Result<adaptive_los_core::AnyOutput, NoStep>, now: f64) {
     if let Ok(out) = r {
         assert!(output_is_finite(&out), "{out:?}");
     }
@@ -70,17 +70,20 @@ fn check(node: &mut GuidanceNode, r: Result<adaptive_los::GuidanceOutput, NoStep
 /// Feeds every message type decoded from `bytes` to `node`.
 fn feed_bytes<BO: ByteOrder>(node: &mut GuidanceNode, bytes: &[u8], now: f64) {
     if let Some(m) = decode::<Float64, BO>(bytes) {
-        let _ = node.on_heading_msg(&m, now);
+        let _ = convert::feed_heading(node, &m, now);
     }
     if let Some(m) = decode::<TwistStamped, BO>(bytes) {
-        let _ = node.on_velocity_msg(&m, now);
+        let _ = convert::feed_velocity(node, &m, now);
     }
     if let Some(m) = decode::<Path, BO>(bytes) {
         // As the event loop does: through the parameter (validated whole).
-        let _ = node.set_param(WAYPOINTS, &ParamValue::DoubleArray(path_msg_to_flat(&m)));
+        let _ = node.set_param(
+            WAYPOINTS,
+            &ParamValue::DoubleArray(convert::path_waypoints(&m)),
+        );
     }
     if let Some(m) = decode::<PointStamped, BO>(bytes) {
-        let r = node.on_position_msg(&m, now);
+        let r = convert::feed_position(node, &m, now);
         check(node, r, now);
     }
 }
@@ -262,7 +265,7 @@ proptest! {
             match op {
                 Op::Heading(h) => {
                     let m: Float64 = decode::<_, LittleEndian>(&encode::<_, LittleEndian>(&Float64 { data: h })).unwrap();
-                    let _ = node.on_heading_msg(&m, now);
+                    let _ = convert::feed_heading(&mut node, &m, now);
                 }
                 Op::Velocity(u, v) => {
                     let _ = node.on_velocity(RelativeVelocity { ur_m_s: u, vr_m_s: v }, now);
@@ -272,9 +275,9 @@ proptest! {
                     check(&mut node, r, now);
                 }
                 Op::Path(p) => {
-                    let _ = node.set_param(WAYPOINTS, &ParamValue::DoubleArray(path_msg_to_flat(&p)));
+                    let _ = node.set_param(WAYPOINTS, &ParamValue::DoubleArray(convert::path_waypoints(&p)));
                 }
-                Op::Report => check(&mut node, Err(NoStep::Waiting("-")), now),
+                Op::Report => check(&mut node, Err(NoStep::Waiting(Input::Position)), now),
                 Op::Advance(dt) => now += dt,
             }
         }
@@ -309,7 +312,7 @@ fn decoded_messages_reach_the_core_unchanged() {
     let back: PointStamped = decode::<_, LittleEndian>(&encode::<_, LittleEndian>(&msg)).unwrap();
     let mut a = live_node();
     let mut b = a.clone();
-    let ra = a.on_position_msg(&back, 5.05).unwrap();
+    let ra = convert::feed_position(&mut a, &back, 5.05).unwrap();
     let stamp = adaptive_los::ros::msg::time_to_secs(&msg.header.stamp);
     let rb = b
         .on_position(stamp, PointNed::new(-12.5, 33.25), 5.05)

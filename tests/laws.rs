@@ -1,12 +1,15 @@
 //! The comparison laws (LOS, ILOS, ALOS) against what physics says on the
 //! paper's Section VI scenario, and the common `GuidanceLaw` interface.
 
-use adaptive_los::compare::{self, LawRun};
-use adaptive_los::laws::los_steady_cross_track_m;
+use adaptive_los::analysis::compare::{self, LawRun};
+use adaptive_los::report::tables::markdown_table;
 use adaptive_los::sim::{self, Scenario};
-use adaptive_los::{
+use adaptive_los_core::laws::alos::AlosDetail;
+use adaptive_los_core::laws::ilos::IlosDetail;
+use adaptive_los_core::laws::los_steady_cross_track_m;
+use adaptive_los_core::{
     AdaptiveLos, AlosParams, AnyLaw, GuidanceError, GuidanceLaw, IlosParams, LawDetail, LawKind,
-    LawParams, LosParams, Measurement, Path, PointNed,
+    LawParams, LosParams, Measurement, PointNed, WaypointPath,
 };
 
 /// (theta_x, theta_y) of the Section VI current on its path, eq. (13).
@@ -87,7 +90,7 @@ fn ilos_removes_the_cross_track_error_slowly_and_still_drifts() {
         last = Some(s.out)
     })
     .unwrap();
-    let LawDetail::Ilos { y_int_s } = last.unwrap().detail else {
+    let LawDetail::Ilos(IlosDetail { y_int_s }) = last.unwrap().detail else {
         panic!("not ILOS");
     };
     let sigma = IlosParams::default().sigma;
@@ -106,7 +109,7 @@ fn alos_learns_the_crab_angle_and_still_drifts() {
     let mut last = None;
     sim::run_with(&scenario, |s| last = Some(*s)).unwrap();
     let s = last.unwrap();
-    let LawDetail::Alos { beta_hat_rad } = s.out.detail else {
+    let LawDetail::Alos(AlosDetail { beta_hat_rad }) = s.out.detail else {
         panic!("not ALOS");
     };
     // Holding the line with ur = Ut needs the crab angle asin(theta_y / Ut),
@@ -158,7 +161,7 @@ fn comparison_on_section_vi_shows_what_physics_says() {
             assert_eq!(s.current_speed_error_m_s, None);
         }
     }
-    let table = compare::markdown_table(&runs.iter().map(|r| r.stats).collect::<Vec<_>>());
+    let table = markdown_table(&runs.iter().map(|r| r.stats).collect::<Vec<_>>());
     assert_eq!(table.lines().count(), 2 + 4);
     assert!(table.lines().nth(3).unwrap().starts_with("| los | "));
     // LOS row: |ye| to three decimals is the analytic offset.
@@ -170,7 +173,7 @@ fn comparison_on_section_vi_shows_what_physics_says() {
 
 #[test]
 fn every_law_validates_its_parameters() {
-    let path = Path::from_flat(&[0.0, 0.0, 100.0, 0.0]).unwrap();
+    let path = WaypointPath::from_flat(&[0.0, 0.0, 100.0, 0.0]).unwrap();
     let bad = [
         LawParams::Los(LosParams {
             lookahead_m: 0.0,
@@ -209,7 +212,7 @@ fn every_law_validates_its_parameters() {
 /// previews without committing, and restarts on reset / set_path.
 #[test]
 fn trait_contract_holds_for_every_law() {
-    let path = Path::from_flat(&[0.0, 0.0, 500.0, 0.0]).unwrap();
+    let path = WaypointPath::from_flat(&[0.0, 0.0, 500.0, 0.0]).unwrap();
     let meas = Measurement {
         position_ned: PointNed::new(3.0, 12.0),
         heading_rad: 0.1,
@@ -217,15 +220,14 @@ fn trait_contract_holds_for_every_law() {
         vr_m_s: 0.2,
     };
     for k in LawKind::ALL {
-        let mut law: Box<dyn GuidanceLaw> = match LawParams::matching(k, &Default::default()) {
-            LawParams::Adaptive(p) => Box::new(AdaptiveLos::new(p, path.clone()).unwrap()),
-            other => Box::new(AnyLaw::new(other, path.clone()).unwrap()),
-        };
-        assert_eq!(law.kind(), k);
+        let mut law: Box<dyn GuidanceLaw<Detail = LawDetail>> = Box::new(
+            AnyLaw::new(LawParams::matching(k, &Default::default()), path.clone()).unwrap(),
+        );
+        assert_eq!(law.name(), k.name());
         let first = law.step(&meas, 0.1).unwrap();
         assert_eq!(first.time_s, 0.0);
         assert_eq!(first.detail.kind(), k);
-        assert_eq!(first.current.is_some(), k.estimates_current());
+        assert_eq!(first.current().is_some(), k.estimates_current());
         let mut outs = Vec::new();
         for _ in 0..20 {
             outs.push(law.step(&meas, 0.1).unwrap());
@@ -247,7 +249,7 @@ fn trait_contract_holds_for_every_law() {
         assert!(after.psi_d_rad < 0.0, "{k}: psi_d = {}", after.psi_d_rad);
         law.reset();
         assert_eq!(law.step(&meas, 0.1).unwrap().time_s, 0.0);
-        let other = Path::from_flat(&[0.0, 0.0, 0.0, 500.0]).unwrap();
+        let other = WaypointPath::from_flat(&[0.0, 0.0, 0.0, 500.0]).unwrap();
         law.set_path(other.clone());
         assert_eq!(law.path(), &other);
         assert_eq!(law.step(&meas, 0.1).unwrap().time_s, 0.0);
@@ -263,7 +265,8 @@ fn simulator_runs_any_law_the_same_way() {
     let mut direct = AdaptiveLos::new(scenario.guidance, scenario.path().unwrap()).unwrap();
     let mut a = Vec::new();
     sim::run_law_with(&scenario, &mut direct, |s| a.push(*s)).unwrap();
-    let mut boxed: Box<dyn GuidanceLaw> = Box::new(scenario.build_law().unwrap());
+    let mut boxed: Box<dyn GuidanceLaw<Detail = LawDetail>> =
+        Box::new(scenario.build_law().unwrap());
     let mut b = Vec::new();
     sim::run_law_with(&scenario, boxed.as_mut(), |s| b.push(*s)).unwrap();
     assert_eq!(a, b);

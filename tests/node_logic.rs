@@ -2,11 +2,11 @@
 //! defaults, parameters validate as a whole, stale inputs stop references,
 //! and a guidance node fed by the sim node's logic reproduces Section VI.
 
-use adaptive_los::node::guidance::{GuidanceConfig, GuidanceNode, NoStep, RelativeVelocity};
-use adaptive_los::node::sim::{SimConfig, SimNode};
+use adaptive_los::node::guidance::{GuidanceConfig, GuidanceNode, Input, NoStep, RelativeVelocity};
+use adaptive_los::node::vessel_sim::{SimConfig, SimNode};
 use adaptive_los::node::Level;
 use adaptive_los::ros::{ParamValue, RosArgs};
-use adaptive_los::PointNed;
+use adaptive_los_core::PointNed;
 
 fn args_with_file(file: &str, node: &str) -> RosArgs {
     let path = format!("{}/msg_config/{file}", env!("CARGO_MANIFEST_DIR"));
@@ -50,22 +50,22 @@ fn sim_parameter_file_equals_the_built_in_defaults() {
 fn invalid_sets_are_rejected_with_a_reason_and_the_old_value_kept() {
     let mut node = GuidanceNode::new(GuidanceConfig::default()).unwrap();
     let err = node.set_param("k4", &ParamValue::Double(-1.0)).unwrap_err();
-    assert!(err.contains("Hurwitz"), "{err}");
+    assert!(err.to_string().contains("Hurwitz"), "{err}");
     let err = node
         .set_param("lookahead_m", &ParamValue::Double(-5.0))
         .unwrap_err();
-    assert!(err.contains("lookahead_m"), "{err}");
+    assert!(err.to_string().contains("lookahead_m"), "{err}");
     let err = node
         .set_param(
             "waypoints",
             &ParamValue::DoubleArray(vec![0.0, 0.0, 0.0, 0.0]),
         )
         .unwrap_err();
-    assert!(err.contains("coincide"), "{err}");
+    assert!(err.to_string().contains("coincide"), "{err}");
     let err = node
         .set_param("kx", &ParamValue::String("fast".into()))
         .unwrap_err();
-    assert!(err.contains("double"), "{err}");
+    assert!(err.to_string().contains("double"), "{err}");
     assert_eq!(*node.config(), GuidanceConfig::default());
 }
 
@@ -73,7 +73,7 @@ fn feed(
     node: &mut GuidanceNode,
     t: f64,
     p: PointNed,
-) -> Result<adaptive_los::GuidanceOutput, NoStep> {
+) -> Result<adaptive_los_core::AnyOutput, NoStep> {
     node.on_heading(0.0, t).unwrap();
     node.on_velocity(
         RelativeVelocity {
@@ -98,8 +98,11 @@ fn a_gain_change_shows_in_the_next_reference() {
     let b = feed(&mut twin, 0.05, p).unwrap();
     // eq. (37) with vr = 0 (xi_t = e / Delta): u_rd moves by
     // sqrt(1 + xi^2) * (d alpha_x - (2.0 - 0.5) xe).
-    let xi = (b.errors.ye_m + b.alpha_y_m) / 50.0;
-    let expected = (1.0 + xi * xi).sqrt() * (a.alpha_x_m_s - b.alpha_x_m_s - 1.5 * a.errors.xe_m);
+    let xi = (b.errors.ye_m + b.adaptive().unwrap().alpha_y_m) / 50.0;
+    let expected = (1.0 + xi * xi).sqrt()
+        * (a.adaptive().unwrap().alpha_x_m_s
+            - b.adaptive().unwrap().alpha_x_m_s
+            - 1.5 * a.errors.xe_m);
     assert!(
         expected.abs() > 0.5,
         "the change must be visible: {expected}"
@@ -115,7 +118,7 @@ fn stale_inputs_stop_references_and_fresh_ones_resume_them() {
     let p = PointNed::new(0.0, 0.0);
     assert_eq!(
         node.on_position(0.0, p, 0.0),
-        Err(NoStep::Waiting("heading"))
+        Err(NoStep::Waiting(Input::Heading))
     );
     feed(&mut node, 0.0, p).unwrap();
     // Heading and velocity stop; positions keep coming.
@@ -124,7 +127,7 @@ fn stale_inputs_stop_references_and_fresh_ones_resume_them() {
         matches!(
             r,
             Err(NoStep::Stale {
-                input: "heading",
+                input: Input::Heading,
                 ..
             })
         ),
@@ -212,10 +215,7 @@ fn sim_and_guidance_logic_close_the_loop() {
         sim.on_surge_ref(out.u_rd_m_s);
     }
     let out = guidance.last_output().unwrap();
-    let c = out
-        .current
-        .as_ref()
-        .expect("adaptive law estimates the current");
+    let c = out.current().expect("adaptive law estimates the current");
     assert!((c.speed_m_s - 1.0).abs() < 0.005, "{}", c.speed_m_s);
     assert!((c.direction_rad.to_degrees() + 40.0).abs() < 0.5);
     assert!(out.errors.ye_m.abs() < 0.01 && out.errors.xe_m.abs() < 0.01);

@@ -2,17 +2,18 @@
 //! the documented size, CSV columns as documented, and the Monte Carlo
 //! study's determinism and its convergence where the theory guarantees it.
 
-use std::path::Path as FsPath;
+use std::path::Path;
 
-use adaptive_los::compare::{self, COMPARISON_HEADER};
-use adaptive_los::montecarlo::{self, McConfig, McRanges, RUNS_HEADER};
-use adaptive_los::output::{write_comparison, write_mc_runs, write_mc_summary, TRAJECTORY_HEADER};
-use adaptive_los::plot::{self, FigureRecorder, COMPARISON_SIZE, FIGURE_SIZE, MAP_SIZE};
+use adaptive_los::analysis::compare;
+use adaptive_los::analysis::montecarlo::{self, McConfig, McRanges};
+use adaptive_los::report::plot::{self, FigureRecorder, COMPARISON_SIZE, FIGURE_SIZE, MAP_SIZE};
+use adaptive_los::report::tables::{COMPARISON_HEADER, RUNS_HEADER};
+use adaptive_los::report::{write_comparison, write_mc_runs, write_mc_summary, TRAJECTORY_HEADER};
 use adaptive_los::sim::{self, Scenario, SummaryBuilder};
-use adaptive_los::LawKind;
+use adaptive_los_core::LawKind;
 
 /// Decodes a PNG completely and checks its size; returns the pixels.
-fn assert_png(path: &FsPath, size: (u32, u32)) -> image::RgbImage {
+fn assert_png(path: &Path, size: (u32, u32)) -> image::RgbImage {
     let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     assert_eq!(
         &bytes[..8],
@@ -37,7 +38,7 @@ fn assert_png(path: &FsPath, size: (u32, u32)) -> image::RgbImage {
 
 /// Parses an SVG as XML and checks the root element and its size; returns
 /// every text it shows.
-fn assert_svg(path: &FsPath, size: (u32, u32)) -> Vec<String> {
+fn assert_svg(path: &Path, size: (u32, u32)) -> Vec<String> {
     let text = std::fs::read_to_string(path).unwrap();
     let doc =
         roxmltree::Document::parse(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
@@ -52,7 +53,7 @@ fn assert_svg(path: &FsPath, size: (u32, u32)) -> Vec<String> {
 }
 
 /// (header, rows split on commas).
-fn read_csv(path: &FsPath) -> (String, Vec<Vec<String>>) {
+fn read_csv(path: &Path) -> (String, Vec<Vec<String>>) {
     let text = std::fs::read_to_string(path).unwrap();
     let mut lines = text.lines();
     let header = lines.next().unwrap().to_string();
@@ -225,7 +226,10 @@ fn monte_carlo_converges_everywhere_the_theory_guarantees_it() {
     let mut last = None;
     sim::run_with(&s, |x| last = Some(x.out)).unwrap();
     let o = last.unwrap();
-    assert!((o.observer.theta_y_hat_m_s - 2.5).abs() < 1e-9, "{o:?}");
+    assert!(
+        (o.adaptive().unwrap().observer.theta_y_hat_m_s - 2.5).abs() < 1e-9,
+        "{o:?}"
+    );
     assert!(o.errors.ye_m.abs() > 1.0);
 }
 

@@ -116,8 +116,8 @@ run_step() {
   return 0
 }
 
-run_step cargo-test cargo cargo test --all-targets --no-fail-fast
-run_step cargo-doctest cargo cargo test --doc
+run_step cargo-test cargo cargo test --workspace --all-targets --no-fail-fast
+run_step cargo-doctest cargo cargo test --workspace --doc
 run_step cargo-build-release none cargo build --release --bins --examples
 
 for d in $DISTROS; do

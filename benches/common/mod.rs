@@ -1,8 +1,8 @@
 //! Shared by the benches: the measurements a law sees in a closed loop.
 
 use adaptive_los::sim::{run_law_with, Scenario};
-use adaptive_los::{
-    AnyLaw, GuidanceError, GuidanceLaw, GuidanceOutput, LawKind, Measurement, Path,
+use adaptive_los_core::{
+    AnyLaw, AnyOutput, GuidanceError, GuidanceLaw, LawDetail, Measurement, WaypointPath,
 };
 
 /// Wraps a law and records every (measurement, dt) its `step` receives.
@@ -12,23 +12,24 @@ struct Recorder<'a> {
 }
 
 impl GuidanceLaw for Recorder<'_> {
-    fn kind(&self) -> LawKind {
-        self.law.kind()
+    type Detail = LawDetail;
+    fn name(&self) -> &'static str {
+        self.law.name()
     }
-    fn step(&mut self, meas: &Measurement, dt_s: f64) -> Result<GuidanceOutput, GuidanceError> {
+    fn step(&mut self, meas: &Measurement, dt_s: f64) -> Result<AnyOutput, GuidanceError> {
         self.seen.push((*meas, dt_s));
         self.law.step(meas, dt_s)
     }
-    fn preview(&self, meas: &Measurement, dt_s: f64) -> Result<GuidanceOutput, GuidanceError> {
+    fn preview(&self, meas: &Measurement, dt_s: f64) -> Result<AnyOutput, GuidanceError> {
         self.law.preview(meas, dt_s)
     }
-    fn set_path(&mut self, path: Path) {
+    fn set_path(&mut self, path: WaypointPath) {
         self.law.set_path(path);
     }
     fn reset(&mut self) {
         self.law.reset();
     }
-    fn path(&self) -> &Path {
+    fn path(&self) -> &WaypointPath {
         self.law.path()
     }
 }

@@ -3,10 +3,10 @@
 
 fn main() {
     env_logger::Builder::from_env(
-        env_logger::Env::default().default_filter_or(adaptive_los::node::run::DEFAULT_LOG_FILTER),
+        env_logger::Env::default().default_filter_or(adaptive_los::shell::DEFAULT_LOG_FILTER),
     )
     .init();
-    if let Err(e) = adaptive_los::node::run::guidance_main(std::env::args()) {
+    if let Err(e) = adaptive_los::shell::guidance_main(std::env::args()) {
         eprintln!("guidance_node: {e}");
         std::process::exit(e.exit_code());
     }

@@ -1,13 +1,11 @@
-//! The ROS-facing logic of the two nodes, kept free of DDS so it can be
-//! tested directly: parameter tables, input validation, stale-input
-//! handling, diagnostics. The binaries (`src/bin/`) only move messages.
+//! The nodes' logic, kept free of DDS so it can be tested directly:
+//! parameter tables, input checks, stale-input handling, diagnostics, the
+//! simulated vessel and its sensor faults. Times come in as arguments; the
+//! shell ([`crate::shell`]) converts messages and runs the event loops.
 
-pub mod demo;
-pub mod faults;
 pub mod guidance;
 pub mod rate_limit;
-pub mod run;
-pub mod sim;
+pub mod vessel_sim;
 
 /// Level of a diagnostic report, as `diagnostic_msgs/DiagnosticStatus`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]

@@ -30,8 +30,10 @@
 //! * It does not parse `--ros-args`; [`args`] does.
 
 pub mod args;
+pub mod builder;
 pub mod clock;
 pub mod context;
+pub mod endpoints;
 pub mod error;
 pub mod msg;
 pub mod names;
@@ -41,12 +43,14 @@ pub mod params_file;
 pub mod qos;
 pub mod shutdown;
 
+pub use crate::param::ParamError;
 pub use args::{ArgsError, ParamOverride, ParamSource, Remap, RosArgs};
+pub use builder::{NodeBuilder, ParamCallback};
 pub use clock::{ClockMode, NodeClock, SimClock};
 pub use context::{context_from_env, create_context, ContextConfig, ContextError, DiscoveryRange};
 pub use error::RosError;
 pub use msg::RosMessage;
-pub use node::{NodeBuilder, ParamCallback, RosNode, USE_SIM_TIME};
+pub use node::{RosNode, USE_SIM_TIME};
 pub use param::{ParamValue, ParamValueError};
 pub use params_file::{ParamsFile, ParamsFileError};
 pub use shutdown::{

@@ -1,0 +1,273 @@
+//! The guidance node's inputs: what each message must satisfy, why one is
+//! dropped, and how old a stored input may be.
+
+use std::fmt;
+
+use adaptive_los_core::PointNed;
+
+/// One of the node's input streams.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Input {
+    /// `nav/position`: one guidance step per message.
+    Position,
+    /// `nav/heading`.
+    Heading,
+    /// `nav/relative_velocity` (through the water).
+    RelativeVelocity,
+    /// `guidance/path`: a new route.
+    Path,
+}
+
+impl Input {
+    /// Every input, in diagnostics order.
+    pub const ALL: [Input; 4] = [
+        Input::Position,
+        Input::Heading,
+        Input::RelativeVelocity,
+        Input::Path,
+    ];
+
+    /// The name used in diagnostics keys and log lines.
+    pub fn name(self) -> &'static str {
+        match self {
+            Input::Position => "position",
+            Input::Heading => "heading",
+            Input::RelativeVelocity => "relative_velocity",
+            Input::Path => "path",
+        }
+    }
+
+    pub(super) fn index(self) -> usize {
+        self as usize
+    }
+}
+
+impl fmt::Display for Input {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Why an input message was dropped. Each reason has its own counter in the
+/// diagnostics (`dropped_<key>`) and its own rate limit on `/rosout`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum DropReason {
+    /// A NaN or infinite field.
+    NonFinite,
+    /// A position farther than `max_position_m` from the origin.
+    PositionOutOfRange,
+    /// |ur| or |vr| beyond `max_relative_speed_m_s`.
+    SpeedOutOfRange,
+    /// A position stamp not after the one of the last guidance step (by at
+    /// most `input_timeout_s`: further back means the source restarted).
+    StampBackwards,
+    /// A position stamp more than `reset_after_s` ahead of the last
+    /// guidance step's while less than that passed on the node clock.
+    StampJumpAhead,
+}
+
+impl DropReason {
+    /// Every reason, in diagnostics order.
+    pub const ALL: [DropReason; 5] = [
+        DropReason::NonFinite,
+        DropReason::PositionOutOfRange,
+        DropReason::SpeedOutOfRange,
+        DropReason::StampBackwards,
+        DropReason::StampJumpAhead,
+    ];
+
+    /// Snake-case name, as in the diagnostics key `dropped_<key>`.
+    pub fn key(self) -> &'static str {
+        match self {
+            DropReason::NonFinite => "non_finite",
+            DropReason::PositionOutOfRange => "position_out_of_range",
+            DropReason::SpeedOutOfRange => "speed_out_of_range",
+            DropReason::StampBackwards => "stamp_backwards",
+            DropReason::StampJumpAhead => "stamp_jump_ahead",
+        }
+    }
+
+    pub(super) fn index(self) -> usize {
+        self as usize
+    }
+}
+
+/// A dropped input message: which input, why, and the values involved.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Dropped {
+    /// Which input.
+    pub input: Input,
+    /// Why.
+    pub reason: DropReason,
+    /// The offending values, for a human.
+    pub detail: String,
+}
+
+impl fmt::Display for Dropped {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "dropped {} message ({}): {}",
+            self.input,
+            self.reason.key(),
+            self.detail
+        )
+    }
+}
+
+/// Relative velocity through the water, body frame (x forward, y starboard).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RelativeVelocity {
+    /// ur, m/s.
+    pub ur_m_s: f64,
+    /// vr, m/s.
+    pub vr_m_s: f64,
+}
+
+/// A position unchanged (bit for bit) for longer than `input_timeout_s`
+/// while the vessel moves at least this fast through the water is reported
+/// as a likely frozen sensor, m/s.
+pub const FROZEN_POSITION_MIN_SPEED_M_S: f64 = 0.5;
+
+/// A stored input and its arrival time on the node clock, s.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Received<T> {
+    pub value: T,
+    pub at_s: f64,
+}
+
+/// Stamp and arrival time (node clock) of a position message, s.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Stamped {
+    pub stamp_s: f64,
+    pub at_s: f64,
+}
+
+fn dropped(input: Input, reason: DropReason, detail: String) -> Dropped {
+    Dropped {
+        input,
+        reason,
+        detail,
+    }
+}
+
+/// A heading must be finite.
+pub(super) fn check_heading(heading_rad: f64) -> Result<(), Dropped> {
+    if heading_rad.is_finite() {
+        Ok(())
+    } else {
+        Err(dropped(
+            Input::Heading,
+            DropReason::NonFinite,
+            format!("heading {heading_rad} rad is not finite"),
+        ))
+    }
+}
+
+/// A relative velocity must be finite and within `max_m_s` per component.
+pub(super) fn check_velocity(v: &RelativeVelocity, max_m_s: f64) -> Result<(), Dropped> {
+    if !(v.ur_m_s.is_finite() && v.vr_m_s.is_finite()) {
+        return Err(dropped(
+            Input::RelativeVelocity,
+            DropReason::NonFinite,
+            format!(
+                "relative velocity ({}, {}) m/s is not finite",
+                v.ur_m_s, v.vr_m_s
+            ),
+        ));
+    }
+    if v.ur_m_s.abs() > max_m_s || v.vr_m_s.abs() > max_m_s {
+        return Err(dropped(
+            Input::RelativeVelocity,
+            DropReason::SpeedOutOfRange,
+            format!(
+                "relative velocity ({}, {}) m/s beyond max_relative_speed_m_s = {max_m_s}",
+                v.ur_m_s, v.vr_m_s
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// A position and its stamp must be finite, and the position within
+/// `max_m` of the origin.
+pub(super) fn check_position(
+    stamp_s: f64,
+    position_ned: PointNed,
+    max_m: f64,
+) -> Result<(), Dropped> {
+    if !(stamp_s.is_finite() && position_ned.x.is_finite() && position_ned.y.is_finite()) {
+        return Err(dropped(
+            Input::Position,
+            DropReason::NonFinite,
+            format!(
+                "position ({}, {}) m at stamp {stamp_s} s is not finite",
+                position_ned.x, position_ned.y
+            ),
+        ));
+    }
+    if position_ned.x.hypot(position_ned.y) > max_m {
+        return Err(dropped(
+            Input::Position,
+            DropReason::PositionOutOfRange,
+            format!(
+                "position ({}, {}) m lies beyond max_position_m = {max_m} m",
+                position_ned.x, position_ned.y
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// What a position stamp says relative to the last stepped one.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) enum StampVerdict {
+    /// After it, by a plausible amount (or a gap the node clock confirms).
+    Next,
+    /// Far before it: the source restarted.
+    Restart,
+    /// Not after it, or a glitch far ahead of it: drop.
+    Drop(Dropped),
+}
+
+/// Classifies `stamp_s` (arriving at `now_s`) against the last stepped
+/// position `prev`: more than `input_timeout_s` back means a restart; not
+/// after it is a drop; more than `reset_after_s` ahead while less than that
+/// passed on the node clock is a glitch.
+pub(super) fn classify_stamp(
+    prev: Stamped,
+    stamp_s: f64,
+    now_s: f64,
+    input_timeout_s: f64,
+    reset_after_s: f64,
+) -> StampVerdict {
+    let d_stamp = stamp_s - prev.stamp_s;
+    let elapsed_s = now_s - prev.at_s;
+    if d_stamp < -input_timeout_s {
+        StampVerdict::Restart
+    } else if d_stamp <= 0.0 {
+        StampVerdict::Drop(dropped(
+            Input::Position,
+            DropReason::StampBackwards,
+            format!(
+                "stamp {stamp_s:.3} s is not after the previous {:.3} s",
+                prev.stamp_s
+            ),
+        ))
+    } else if d_stamp > reset_after_s
+        && elapsed_s < reset_after_s
+        // A node clock that jumped back cannot tell a glitch from a gap:
+        // accept the stamp (as a gap).
+        && elapsed_s >= -input_timeout_s
+    {
+        StampVerdict::Drop(dropped(
+            Input::Position,
+            DropReason::StampJumpAhead,
+            format!(
+                "stamp {stamp_s:.3} s is {d_stamp:.3} s after the previous one, but only {elapsed_s:.3} s passed on the node clock"
+            ),
+        ))
+    } else {
+        StampVerdict::Next
+    }
+}

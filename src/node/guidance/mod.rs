@@ -1,0 +1,352 @@
+//! Guidance node logic: parameters ([`config`]), inputs with their checks
+//! and ages ([`inputs`]), one law step per position message, what happened
+//! ([`events`]) and the diagnostics report ([`diagnostics`]). No DDS, no
+//! clock reads: times come in as arguments (seconds on the node's clock),
+//! so tests drive it directly. Messages are converted to these inputs by
+//! the shell.
+
+pub mod config;
+pub mod diagnostics;
+pub mod events;
+pub mod inputs;
+
+pub use config::{GuidanceConfig, LAW, WAYPOINTS};
+pub use events::{NoStep, NodeEvent};
+pub use inputs::{DropReason, Dropped, Input, RelativeVelocity, FROZEN_POSITION_MIN_SPEED_M_S};
+
+use adaptive_los_core::{
+    AnyLaw, AnyOutput, GuidanceError, GuidanceLaw, LawKind, Measurement, PointNed,
+};
+
+use crate::param::{ParamError, ParamValue};
+use diagnostics::Counters;
+use inputs::{Received, StampVerdict, Stamped};
+
+/// Most events kept between two [`GuidanceNode::take_events`] calls.
+const MAX_EVENTS: usize = 16;
+
+/// The guidance node's state between messages.
+#[derive(Debug, Clone)]
+pub struct GuidanceNode {
+    config: GuidanceConfig,
+    law: AnyLaw,
+    heading: Option<Received<f64>>,
+    velocity: Option<Received<RelativeVelocity>>,
+    /// Latest position that passed every check (arrival time for staleness).
+    position: Option<Received<PointNed>>,
+    /// Arrival time of the first of the identical positions ending with
+    /// `position` (frozen-sensor check).
+    position_same_since_s: f64,
+    /// Latest position that produced a step: dt and the stamp checks are
+    /// relative to it.
+    last_step: Option<Stamped>,
+    last: Option<AnyOutput>,
+    last_drop: Option<Dropped>,
+    events: Vec<NodeEvent>,
+    steps: u64,
+    counters: Counters,
+    counters_at_last_report: Counters,
+    steps_at_last_report: (u64, f64),
+}
+
+impl GuidanceNode {
+    /// A node with a valid configuration.
+    ///
+    /// # Errors
+    /// The configuration is invalid.
+    pub fn new(config: GuidanceConfig) -> Result<Self, ParamError> {
+        config.validate()?;
+        let law = config.build_law()?;
+        Ok(Self {
+            config,
+            law,
+            heading: None,
+            velocity: None,
+            position: None,
+            position_same_since_s: 0.0,
+            last_step: None,
+            last: None,
+            last_drop: None,
+            events: Vec::new(),
+            steps: 0,
+            counters: Counters::default(),
+            counters_at_last_report: Counters::default(),
+            steps_at_last_report: (0, 0.0),
+        })
+    }
+
+    /// The configuration in force.
+    pub fn config(&self) -> &GuidanceConfig {
+        &self.config
+    }
+
+    /// Applies one parameter (already validated with [`GuidanceConfig::with`]
+    /// or validated here). A new waypoint list restarts the particle at its
+    /// first waypoint on the next step; gains apply on the next step.
+    ///
+    /// # Errors
+    /// The reason the value is rejected; nothing changes then.
+    pub fn set_param(&mut self, name: &str, value: &ParamValue) -> Result<(), ParamError> {
+        let next = self.config.with(name, value)?;
+        let new_path = next.waypoints_ne != self.config.waypoints_ne;
+        let restart = next.law_kind != self.config.law_kind || new_path;
+        match &mut self.law {
+            // The paper's law takes new gains without losing its estimate.
+            AnyLaw::Adaptive(l) if next.law_kind == LawKind::Adaptive => {
+                l.set_params(next.law)?;
+                if new_path {
+                    l.set_path(adaptive_los_core::WaypointPath::from_flat(
+                        &next.waypoints_ne,
+                    )?);
+                }
+            }
+            // The comparison laws are rebuilt (their states restart).
+            law if restart || next.law != self.config.law => {
+                *law = next.build_law()?;
+            }
+            _ => {}
+        }
+        if restart {
+            self.last_step = None;
+        }
+        self.config = next;
+        Ok(())
+    }
+
+    /// The law in force.
+    pub fn law_kind(&self) -> LawKind {
+        self.config.law_kind
+    }
+
+    /// A new path from `nav_msgs/Path` (poses' x North, y East). Restarts
+    /// the particle at its first waypoint on the next step.
+    ///
+    /// # Errors
+    /// An invalid path; the old one is kept.
+    pub fn set_path(&mut self, waypoints_ned: &[PointNed]) -> Result<(), ParamError> {
+        let flat: Vec<f64> = waypoints_ned.iter().flat_map(|p| [p.x, p.y]).collect();
+        self.set_param(WAYPOINTS, &ParamValue::DoubleArray(flat))
+    }
+
+    /// A heading message, radians from North.
+    ///
+    /// # Errors
+    /// The message is dropped (and counted): not finite.
+    pub fn on_heading(&mut self, heading_rad: f64, now_s: f64) -> Result<(), NoStep> {
+        inputs::check_heading(heading_rad).map_err(|d| self.drop_input(d))?;
+        self.heading = Some(Received {
+            value: heading_rad,
+            at_s: now_s,
+        });
+        Ok(())
+    }
+
+    /// A relative-velocity message.
+    ///
+    /// # Errors
+    /// The message is dropped (and counted): not finite, or beyond
+    /// `max_relative_speed_m_s`.
+    pub fn on_velocity(&mut self, v: RelativeVelocity, now_s: f64) -> Result<(), NoStep> {
+        inputs::check_velocity(&v, self.config.law.max_relative_speed_m_s)
+            .map_err(|d| self.drop_input(d))?;
+        self.velocity = Some(Received {
+            value: v,
+            at_s: now_s,
+        });
+        Ok(())
+    }
+
+    /// A message on `input` could not be received (the middleware failed
+    /// to deserialize or deliver it). Counted in the diagnostics.
+    pub fn on_receive_error(&mut self, input: Input) {
+        self.counters.receive_errors[input.index()] += 1;
+    }
+
+    /// Counts a dropped message; the observer state is not touched.
+    fn drop_input(&mut self, d: Dropped) -> NoStep {
+        self.counters.dropped[d.reason.index()] += 1;
+        self.last_drop = Some(d.clone());
+        NoStep::Rejected(d)
+    }
+
+    fn event(&mut self, e: NodeEvent) {
+        if self.events.len() >= MAX_EVENTS {
+            self.events.remove(0);
+        }
+        self.events.push(e);
+    }
+
+    /// Events since the previous call, oldest first (at most 16 are kept).
+    pub fn take_events(&mut self) -> Vec<NodeEvent> {
+        std::mem::take(&mut self.events)
+    }
+
+    fn fresh<T: Copy>(
+        &self,
+        input: Option<Received<T>>,
+        which: Input,
+        now_s: f64,
+    ) -> Result<T, NoStep> {
+        let r = input.ok_or(NoStep::Waiting(which))?;
+        let age_s = now_s - r.at_s;
+        // An input received "in the future" came before the node clock
+        // jumped back (sim time restarted): it proves nothing about now.
+        if age_s.abs() > self.config.input_timeout_s {
+            return Err(NoStep::Stale {
+                input: which,
+                age_s,
+            });
+        }
+        Ok(r.value)
+    }
+
+    /// A position message stamped `stamp_s`: one guidance step with the
+    /// latest heading and velocity, dt from consecutive stamps.
+    ///
+    /// # Errors
+    /// Why no references come out of this message.
+    pub fn on_position(
+        &mut self,
+        stamp_s: f64,
+        position_ned: PointNed,
+        now_s: f64,
+    ) -> Result<AnyOutput, NoStep> {
+        let out = self.try_step(stamp_s, position_ned, now_s)?;
+        self.steps += 1;
+        self.last = Some(out);
+        Ok(out)
+    }
+
+    /// The checks of one position message, in order: finite, within
+    /// `max_position_m`, stamp not backwards (a jump back by more than
+    /// `input_timeout_s` restarts guidance instead), stamp not a glitch far
+    /// ahead; then heading and velocity fresh. Stamps are compared with the
+    /// last position that produced a step, so a position re-sent with the
+    /// same stamp after a "waiting"/"stale" answer is still accepted.
+    fn try_step(
+        &mut self,
+        stamp_s: f64,
+        position_ned: PointNed,
+        now_s: f64,
+    ) -> Result<AnyOutput, NoStep> {
+        inputs::check_position(stamp_s, position_ned, self.config.max_position_m)
+            .map_err(|d| self.drop_input(d))?;
+        if let Some(prev) = self.last_step {
+            let c = &self.config;
+            match inputs::classify_stamp(prev, stamp_s, now_s, c.input_timeout_s, c.reset_after_s) {
+                StampVerdict::Next => {}
+                StampVerdict::Restart => {
+                    // Time went far back: the source restarted. Start over.
+                    self.event(NodeEvent::SourceRestarted {
+                        from_s: prev.stamp_s,
+                        to_s: stamp_s,
+                    });
+                    self.counters.restarts += 1;
+                    self.law.reset();
+                    self.last_step = None;
+                }
+                StampVerdict::Drop(d) => return Err(self.drop_input(d)),
+            }
+        }
+        if self.position.is_none_or(|p| p.value != position_ned) {
+            self.position_same_since_s = now_s;
+        }
+        self.position = Some(Received {
+            value: position_ned,
+            at_s: now_s,
+        });
+
+        let heading_rad = self.fresh(self.heading, Input::Heading, now_s)?;
+        let v = self.fresh(self.velocity, Input::RelativeVelocity, now_s)?;
+        let meas = Measurement {
+            position_ned,
+            heading_rad,
+            ur_m_s: v.ur_m_s,
+            vr_m_s: v.vr_m_s,
+        };
+        let dt_s = self.last_step.map(|prev| stamp_s - prev.stamp_s);
+        let gap_s = dt_s.filter(|dt| *dt > self.config.reset_after_s);
+        let result = match (dt_s, gap_s) {
+            // First step: the particle starts at the first waypoint; dt is
+            // only validated.
+            (None, _) => self.law.step(&meas, self.config.law.max_step_s),
+            // Stale for a while (or positions lost): do not integrate the
+            // observers blindly across the gap.
+            (_, Some(gap_s)) => self.law.step_after_gap(&meas, gap_s),
+            (Some(dt_s), None) => self.law.step(&meas, dt_s),
+        };
+        let out = match result {
+            Ok(out) => {
+                if let Some(gap_s) = gap_s {
+                    self.counters.gap_resumes += 1;
+                    self.event(NodeEvent::ResumedAfterGap { gap_s });
+                }
+                out
+            }
+            // Inputs that became invalid after they were stored (a parameter
+            // change): drop them like a bad message.
+            Err(e @ GuidanceError::NonFiniteInput { .. }) => {
+                return Err(self.drop_input(Dropped {
+                    input: Input::Position,
+                    reason: DropReason::NonFinite,
+                    detail: e.to_string(),
+                }))
+            }
+            Err(e @ GuidanceError::SpeedOutOfRange { .. }) => {
+                return Err(self.drop_input(Dropped {
+                    input: Input::RelativeVelocity,
+                    reason: DropReason::SpeedOutOfRange,
+                    detail: e.to_string(),
+                }))
+            }
+            Err(e) => return Err(self.internal(e.to_string())),
+        };
+        if !output_is_finite(&out) {
+            return Err(self.internal(format!("non-finite output {out:?}")));
+        }
+        self.last_step = Some(Stamped {
+            stamp_s,
+            at_s: now_s,
+        });
+        Ok(out)
+    }
+
+    fn internal(&mut self, what: String) -> NoStep {
+        self.counters.internal += 1;
+        self.law.reset();
+        self.last_step = None;
+        self.event(NodeEvent::Internal(what.clone()));
+        NoStep::Internal(what)
+    }
+
+    /// The latest output, if any.
+    pub fn last_output(&self) -> Option<&AnyOutput> {
+        self.last.as_ref()
+    }
+
+    /// Messages dropped so far for `reason`.
+    pub fn dropped(&self, reason: DropReason) -> u64 {
+        self.counters.dropped[reason.index()]
+    }
+
+    /// Messages on `input` the middleware could not deliver so far.
+    pub fn receive_errors(&self, input: Input) -> u64 {
+        self.counters.receive_errors[input.index()]
+    }
+}
+
+/// Every number a step publishes is finite (the last guard before DDS).
+pub fn output_is_finite(o: &AnyOutput) -> bool {
+    let c = o.current().map_or([0.0; 4], |c| {
+        [
+            c.speed_m_s,
+            c.direction_rad,
+            c.velocity_ned_m_s.x,
+            c.velocity_ned_m_s.y,
+        ]
+    });
+    [o.psi_d_rad, o.u_rd_m_s, o.errors.xe_m, o.errors.ye_m]
+        .iter()
+        .chain(c.iter())
+        .all(|v| v.is_finite())
+}

@@ -1,0 +1,81 @@
+//! Publishers and subscriptions on resolved, absolute topic names, with
+//! the writer history bounded.
+
+use ros2_client::{Context, Name, Node, Publisher, Subscription};
+
+use super::error::RosError;
+use super::msg::RosMessage;
+use super::qos::{self, QosProfile};
+
+fn ros_name(topic: &str) -> Result<Name, RosError> {
+    Name::parse(topic).map_err(|e| {
+        RosError::Name(super::names::NameError {
+            kind: "topic name",
+            name: topic.to_string(),
+            reason: e.to_string(),
+        })
+    })
+}
+
+/// Create a subscription on an already resolved, absolute topic name.
+pub fn create_subscription<M: RosMessage>(
+    node: &mut Node,
+    topic: &str,
+    qos: QosProfile,
+) -> Result<Subscription<M>, RosError> {
+    let what = || format!("subscription on {topic} ({})", M::ros_type_string());
+    let t = node
+        .create_topic(&ros_name(topic)?, M::type_name(), &qos)
+        .map_err(|source| RosError::Create {
+            what: what(),
+            source,
+        })?;
+    node.create_subscription::<M>(&t, Some(qos))
+        .map_err(|source| RosError::Create {
+            what: what(),
+            source,
+        })
+}
+
+/// Create a publisher on an already resolved, absolute topic name, in
+/// `context` (the node's own).
+///
+/// The writer's history is bounded by [`qos::WRITER_MAX_SAMPLES`]: RustDDS
+/// 0.15 otherwise keeps up to 8192 samples per reliable writer whenever a
+/// matched reader is best-effort or no reader is matched (neither ever
+/// acknowledges), whatever the keep-last depth. `ros2-client`'s
+/// [`QosProfile`] cannot carry `ResourceLimits`, but the writer inherits the
+/// topic's QoS, so the topic is created here with them.
+pub fn create_publisher<M: RosMessage>(
+    context: &Context,
+    node: &mut Node,
+    topic: &str,
+    qos: QosProfile,
+) -> Result<Publisher<M>, RosError> {
+    let what = || format!("publisher on {topic} ({})", M::ros_type_string());
+    let create_error = |source: ros2_client::CreateError| RosError::Create {
+        what: what(),
+        source,
+    };
+    ros_name(topic)?;
+    if !topic.starts_with('/') {
+        return Err(RosError::Name(super::names::NameError {
+            kind: "topic name",
+            name: topic.to_string(),
+            reason: "must be absolute (resolve it first)".to_string(),
+        }));
+    }
+    // ROS 2's DDS name of a topic: "rt" + the absolute name.
+    let dds_name = format!("rt{topic}");
+    let t = context
+        .domain_participant()
+        .create_topic(
+            dds_name,
+            M::type_name().dds_msg_type(),
+            &qos::writer_policies(&qos),
+            rustdds::TopicKind::NoKey,
+        )
+        .map_err(|e| create_error(e.into()))?;
+    node.create_publisher::<M>(&t, Some(qos))
+        .map_err(create_error)
+}

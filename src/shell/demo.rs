@@ -1,0 +1,225 @@
+//! The main job: the paper's Section VI closed loop over real DDS, with the
+//! sim node and the guidance node as separate processes in localhost-only
+//! discovery, watched by a third participant that prints progress and the
+//! final estimates against the paper's values.
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use futures::StreamExt;
+
+use adaptive_los_core::angle::wrap_to_pi;
+
+use super::NodeError;
+use crate::ros::msg::{time_to_secs, Float64, Vector3Stamped};
+use crate::ros::{qos, NodeBuilder, RosArgs};
+
+/// What the demo measured at the end.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DemoResult {
+    /// Simulated time of the last sample, s.
+    pub t_s: f64,
+    /// Last surge reference u_rd, m/s.
+    pub u_rd_m_s: f64,
+    /// Last heading reported by the vessel, rad.
+    pub psi_rad: f64,
+    /// Last along/cross-track errors, m.
+    pub xe_m: f64,
+    /// Last cross-track error, m.
+    pub ye_m: f64,
+    /// Last current speed estimate, m/s.
+    pub current_speed_m_s: f64,
+    /// Last current direction estimate, rad.
+    pub current_direction_rad: f64,
+}
+
+/// Options of `adaptive_los demo`.
+#[derive(Debug, Clone)]
+pub struct DemoOptions {
+    /// The executable that has the `guidance-node` and `vessel-sim-node`
+    /// subcommands (normally the running one).
+    pub exe: PathBuf,
+    /// Simulated seconds to run.
+    pub duration_s: f64,
+    /// Simulated seconds per wall second.
+    pub time_scale: f64,
+    /// Where the nodes' logs go.
+    pub log_dir: PathBuf,
+    /// Print progress lines.
+    pub progress: bool,
+}
+
+struct Children(Vec<Child>);
+
+impl Drop for Children {
+    fn drop(&mut self) {
+        for c in &mut self.0 {
+            let pid = rustix::process::Pid::from_raw(c.id() as i32);
+            if let Some(pid) = pid {
+                let _ = rustix::process::kill_process(pid, rustix::process::Signal::TERM);
+            }
+        }
+        let deadline = Instant::now() + Duration::from_secs(3);
+        for c in &mut self.0 {
+            while Instant::now() < deadline {
+                if let Ok(Some(_)) = c.try_wait() {
+                    break;
+                }
+                std::thread::sleep(Duration::from_millis(20));
+            }
+            if let Ok(None) = c.try_wait() {
+                let _ = c.kill();
+                let _ = c.wait();
+            }
+        }
+    }
+}
+
+fn spawn(exe: &Path, sub: &str, args: &[String], log: &Path) -> Result<Child, NodeError> {
+    let file = std::fs::File::create(log)?;
+    let err = file.try_clone()?;
+    Ok(Command::new(exe)
+        .arg(sub)
+        .args(args)
+        .stdin(Stdio::null())
+        .stdout(file)
+        .stderr(err)
+        .spawn()?)
+}
+
+/// Runs the demo; the nodes inherit this process's ROS environment, with
+/// localhost-only discovery unless the caller chose a discovery range.
+///
+/// # Errors
+/// The nodes fail to start, or no data arrives in time.
+pub fn run_demo(opts: &DemoOptions) -> Result<DemoResult, NodeError> {
+    if std::env::var_os("ROS_AUTOMATIC_DISCOVERY_RANGE").is_none()
+        && std::env::var_os("ROS_LOCALHOST_ONLY").is_none()
+    {
+        // Before any thread exists: nothing else reads the environment yet.
+        std::env::set_var("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST");
+    }
+    std::fs::create_dir_all(&opts.log_dir)?;
+    let guidance_log = opts.log_dir.join("guidance_node.log");
+    let sim_log = opts.log_dir.join("vessel_sim_node.log");
+    let ros = |kv: &[&str]| -> Vec<String> {
+        std::iter::once("--ros-args".to_string())
+            .chain(kv.iter().flat_map(|p| ["-p".to_string(), p.to_string()]))
+            .collect()
+    };
+    let scale = format!("time_scale:={:?}", opts.time_scale);
+    let _children = Children(vec![
+        spawn(
+            &opts.exe,
+            "guidance-node",
+            &ros(&["use_sim_time:=true"]),
+            &guidance_log,
+        )?,
+        spawn(&opts.exe, "vessel-sim-node", &ros(&[&scale]), &sim_log)?,
+    ]);
+    let rt = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()?;
+    rt.block_on(watch(opts))
+}
+
+async fn watch(opts: &DemoOptions) -> Result<DemoResult, NodeError> {
+    let args = RosArgs::parse(["demo".to_string()], "los_demo_monitor", "/vessel")?;
+    let mut node = NodeBuilder::new(args).parameter_services(false).build()?;
+    let q = qos::subscription();
+    let err_sub =
+        node.create_subscription::<Vector3Stamped>("guidance/tracking_error", q.clone())?;
+    let speed_sub = node.create_subscription::<Float64>("guidance/current/speed", q.clone())?;
+    let dir_sub = node.create_subscription::<Float64>("guidance/current/direction", q.clone())?;
+    let surge_sub = node.create_subscription::<Float64>("guidance/surge_ref", q.clone())?;
+    let heading_sub = node.create_subscription::<Float64>("nav/heading", q)?;
+    let spinner = node.spawn_background_tokio()?;
+    let outcome = async {
+    let mut errs = Box::pin(err_sub.async_stream());
+    let mut speeds = Box::pin(speed_sub.async_stream());
+    let mut dirs = Box::pin(dir_sub.async_stream());
+    let mut surges = Box::pin(surge_sub.async_stream());
+    let mut headings = Box::pin(heading_sub.async_stream());
+
+    let mut r = DemoResult::default();
+    let mut next_report_s = 0.0;
+    let wall_budget = Duration::from_secs_f64(opts.duration_s / opts.time_scale * 3.0 + 30.0);
+    let deadline = tokio::time::Instant::now() + wall_budget;
+    let started = Instant::now();
+    let mut got_any = false;
+    while r.t_s < opts.duration_s {
+        tokio::select! {
+            _ = tokio::time::sleep_until(deadline) => {
+                return Err(NodeError::Config(format!(
+                    "demo: {} after {:.0} s of wall time (simulated time reached {:.1} s); see the logs in {}",
+                    if got_any { "too slow" } else { "no data from the guidance node" },
+                    wall_budget.as_secs_f64(), r.t_s, opts.log_dir.display()
+                )));
+            }
+            Some(Ok((m, _))) = errs.next() => {
+                got_any = true;
+                r.t_s = time_to_secs(&m.header.stamp);
+                r.xe_m = m.vector.x;
+                r.ye_m = m.vector.y;
+                if opts.progress && r.t_s >= next_report_s {
+                    println!(
+                        "t = {:6.1} s  (wall {:5.1} s)  xe = {:8.3} m  ye = {:8.3} m  Uc_hat = {:.3} m/s  beta_c_hat = {:7.2} deg",
+                        r.t_s, started.elapsed().as_secs_f64(), r.xe_m, r.ye_m,
+                        r.current_speed_m_s, r.current_direction_rad.to_degrees()
+                    );
+                    next_report_s += 25.0;
+                }
+            }
+            Some(Ok((m, _))) = speeds.next() => r.current_speed_m_s = m.data,
+            Some(Ok((m, _))) = dirs.next() => r.current_direction_rad = m.data,
+            Some(Ok((m, _))) = surges.next() => r.u_rd_m_s = m.data,
+            Some(Ok((m, _))) = headings.next() => r.psi_rad = wrap_to_pi(m.data),
+        }
+    }
+    Ok(r)
+    }
+    .await;
+    // Subscriptions go before the participant (RustDDS logs an error for
+    // entities removed after it stopped).
+    drop((err_sub, speed_sub, dir_sub, surge_sub, heading_sub));
+    node.shutdown(spinner).await;
+    outcome
+}
+
+/// The final table: the paper's Section VI values next to the measured ones.
+pub fn final_table(r: &DemoResult) -> String {
+    let rows = [
+        (
+            "surge reference u_rd (m/s)",
+            "5.47",
+            format!("{:.3}", r.u_rd_m_s),
+        ),
+        (
+            "heading psi (deg)",
+            "82.96",
+            format!("{:.2}", r.psi_rad.to_degrees()),
+        ),
+        (
+            "current speed Uc_hat (m/s)",
+            "1.00",
+            format!("{:.3}", r.current_speed_m_s),
+        ),
+        (
+            "current direction beta_c_hat (deg)",
+            "-40.00",
+            format!("{:.2}", r.current_direction_rad.to_degrees()),
+        ),
+        ("along-track error xe (m)", "-> 0", format!("{:.3}", r.xe_m)),
+        ("cross-track error ye (m)", "-> 0", format!("{:.3}", r.ye_m)),
+    ];
+    let mut s = format!(
+        "\nFinal values at t = {:.1} s (closed loop over DDS, autopilot vessel)\n\n",
+        r.t_s
+    );
+    s += "| quantity | paper, Section VI | this run |\n|---|---:|---:|\n";
+    for (q, paper, ours) in rows {
+        s += &format!("| {q} | {paper} | {ours} |\n");
+    }
+    s
+}

@@ -1,0 +1,303 @@
+//! The simulated vessel's event loop: references in, one tick of the
+//! vessel per period, sensors out (through the fault injection), `/clock`
+//! and the current truth.
+
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use futures::StreamExt;
+use ros2_client::ros2::LogLevel;
+use ros2_client::{Publisher, Subscription};
+
+use super::{
+    apply_overrides, build_node, limit_malloc_arenas, lock, published, runtime, NodeError,
+    FRAME_ID, NAMESPACE, SIM_NODE_NAME,
+};
+use crate::node::rate_limit::{RateLimiter, Verdict};
+use crate::node::vessel_sim::faults::DelayLine;
+use crate::node::vessel_sim::{SimConfig, SimNode, SimOutput};
+use crate::ros::msg::{
+    time_from_secs, Clock, Float64, Header, Point, PointStamped, Twist, TwistStamped, Vector3,
+    Vector3Stamped,
+};
+use crate::ros::{qos, shutdown, RosArgs, RosError, RosNode};
+
+/// Runs the simulated-vessel node until SIGINT/SIGTERM.
+///
+/// # Errors
+/// Invalid arguments or parameters, or the middleware failing to start.
+pub fn sim_main<I: IntoIterator<Item = String>>(argv: I) -> Result<(), NodeError> {
+    limit_malloc_arenas();
+    let args = RosArgs::parse(argv, SIM_NODE_NAME, NAMESPACE)?;
+    let mut config = SimConfig::default();
+    apply_overrides(&args, |n, v| config.assign(n, v))?;
+    config.validate()?;
+    let core = Arc::new(Mutex::new(SimNode::new(config.clone())?));
+    runtime()?.block_on(run_sim(args, config, core))
+}
+
+async fn run_sim(
+    args: RosArgs,
+    config: SimConfig,
+    core: Arc<Mutex<SimNode>>,
+) -> Result<(), NodeError> {
+    let signals = shutdown::ShutdownSignals::install()?;
+    let mut node = build_node(args, config.declarations(), &core)?;
+
+    let io = SimIo::new(&mut node)?;
+    let spinner = node.spawn_background_tokio()?;
+    log::info!(
+        "{} up: {} Hz, time scale {}, current {} m/s toward {} deg",
+        node.fully_qualified_name(),
+        config.rate_hz,
+        config.time_scale,
+        config.current.speed_m_s,
+        config.current.direction_deg
+    );
+    if config.faults.any() {
+        node.log(
+            LogLevel::Warn,
+            &format!("sensor fault injection on: {:?}", config.faults),
+        );
+    }
+    let result = sim_loop(&mut node, &core, &config, io, signals).await;
+    let counts = lock(&core).fault_counts();
+    if counts != Default::default() {
+        log::info!("faults injected: {counts:?}");
+    }
+    node.shutdown(spinner).await;
+    result
+}
+
+/// Publishers and subscriptions of the sim node.
+struct SimIo {
+    heading_ref: Subscription<Float64>,
+    surge_ref: Subscription<Float64>,
+    position: Publisher<PointStamped>,
+    heading: Publisher<Float64>,
+    velocity: Publisher<TwistStamped>,
+    truth: Publisher<Vector3Stamped>,
+}
+
+impl SimIo {
+    fn new(node: &mut RosNode) -> Result<Self, RosError> {
+        let sub = qos::subscription();
+        let reliable = qos::publisher();
+        Ok(Self {
+            heading_ref: node.create_subscription("guidance/heading_ref", sub.clone())?,
+            surge_ref: node.create_subscription("guidance/surge_ref", sub)?,
+            position: node.create_publisher("nav/position", reliable.clone())?,
+            heading: node.create_publisher("nav/heading", reliable.clone())?,
+            velocity: node.create_publisher("nav/relative_velocity", reliable)?,
+            truth: node.create_publisher("sim/current_truth", qos::latched_publisher())?,
+        })
+    }
+
+    /// The `/clock` publisher, created only while the sim publishes clock:
+    /// every `/clock` writer on a domain is matched by every node's
+    /// `/clock` reader (BENCHMARKS.md, "Fleet").
+    fn clock_publisher(node: &mut RosNode) -> Result<Publisher<Clock>, RosError> {
+        node.create_publisher("/clock", qos::publisher())
+    }
+
+    /// Whether a guidance node is there both ways: a reader of
+    /// `topics.position` and writers of both references, as DDS discovery
+    /// sees them. (Counting matches of our own endpoints instead makes
+    /// ros2-client log an ERROR at every poll before the first match.)
+    fn guidance_matched(node: &RosNode, topics: &[String; 3]) -> bool {
+        let n = node.node();
+        let [position, heading_ref, surge_ref] = topics;
+        n.subscription_count(position) > 0
+            && n.publisher_count(heading_ref) > 0
+            && n.publisher_count(surge_ref) > 0
+    }
+
+    /// `/clock` and the current truth: not sensors, never delayed.
+    fn publish_clock_and_truth(&self, s: &SimOutput, clock: Option<&Publisher<Clock>>) {
+        let stamp = time_from_secs(s.t_s);
+        if let Some(clock) = clock {
+            published("/clock", clock.publish(Clock { clock: stamp }));
+        }
+        published(
+            "sim/current_truth",
+            self.truth.publish(Vector3Stamped {
+                header: Header::new(stamp, FRAME_ID),
+                vector: Vector3 {
+                    x: s.current_ned_m_s.x,
+                    y: s.current_ned_m_s.y,
+                    z: 0.0,
+                },
+            }),
+        );
+    }
+
+    /// The sensor messages of one sample set, stamped with its time.
+    fn publish_nav(&self, s: &SimOutput) {
+        let stamp = time_from_secs(s.t_s);
+        let planar = |x: f64, y: f64| Vector3 { x, y, z: 0.0 };
+        let m = &s.measured;
+        published(
+            "nav/heading",
+            self.heading.publish(Float64 {
+                data: m.heading_rad,
+            }),
+        );
+        published(
+            "nav/relative_velocity",
+            self.velocity.publish(TwistStamped {
+                header: Header::new(stamp, "base_link"),
+                twist: Twist {
+                    linear: planar(m.ur_m_s, m.vr_m_s),
+                    angular: Vector3 {
+                        x: 0.0,
+                        y: 0.0,
+                        z: m.yaw_rate_rad_s,
+                    },
+                },
+            }),
+        );
+        // Position last: it triggers the guidance step, which then already
+        // has this tick's heading and velocity.
+        published(
+            "nav/position",
+            self.position.publish(PointStamped {
+                header: Header::new(stamp, FRAME_ID),
+                point: Point {
+                    x: m.position_ned.x,
+                    y: m.position_ned.y,
+                    z: 0.0,
+                },
+            }),
+        );
+    }
+}
+
+async fn sim_loop(
+    node: &mut RosNode,
+    core: &Mutex<SimNode>,
+    config: &SimConfig,
+    io: SimIo,
+    mut signals: shutdown::ShutdownSignals,
+) -> Result<(), NodeError> {
+    // Hold simulated time at zero until a guidance node is matched both
+    // ways (or `wait_for_guidance_s` of wall time passed), so the run starts
+    // from the configured initial conditions instead of drifting during
+    // discovery.
+    let mut clock = if config.clock_published() {
+        Some(SimIo::clock_publisher(node)?)
+    } else {
+        None
+    };
+    let mut clock_failed = false;
+    let wait = Duration::from_secs_f64(config.wait_for_guidance_s);
+    let topics = [
+        node.resolve_topic("nav/position")?,
+        node.resolve_topic("guidance/heading_ref")?,
+        node.resolve_topic("guidance/surge_ref")?,
+    ];
+    let matched = async {
+        while !SimIo::guidance_matched(node, &topics) {
+            tokio::time::sleep(Duration::from_millis(20)).await;
+        }
+    };
+    tokio::select! {
+        sig = signals.recv() => {
+            log::info!("{sig:?}: shutting down");
+            return Ok(());
+        }
+        r = tokio::time::timeout(wait, matched) => if r.is_err() {
+            log::warn!("no guidance matched within {:.1} s: starting anyway", wait.as_secs_f64());
+        }
+    }
+    let wall_period = Duration::from_secs_f64(config.tick_s() / config.time_scale);
+    let mut ticker = tokio::time::interval(wall_period);
+    ticker.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+    let mut heading_stream = Box::pin(io.heading_ref.async_stream());
+    let mut surge_stream = Box::pin(io.surge_ref.async_stream());
+    let mut first = true;
+    // Delayed sample sets (latency_s, jitter_s), served by their own timer
+    // so the delays are honoured whatever the tick period. Wall seconds
+    // since `started`.
+    let started = tokio::time::Instant::now();
+    let wall_s = |t: tokio::time::Instant| t.duration_since(started).as_secs_f64();
+    let mut delayed: DelayLine<SimOutput> = DelayLine::new();
+    let mut limiter = RateLimiter::new(RECEIVE_LOG_PERIOD_S);
+    loop {
+        let next_due = delayed
+            .next_due()
+            .map(|d| started + Duration::from_secs_f64(d.max(0.0)));
+        tokio::select! {
+            sig = signals.recv() => {
+                log::info!("{sig:?}: shutting down");
+                return Ok(());
+            }
+            Some(msg) = heading_stream.next() => match msg {
+                Ok((m, _)) => lock(core).on_heading_ref(m.data),
+                Err(e) => receive_error(node, &mut limiter, wall_s(tokio::time::Instant::now()), "heading_ref", &e),
+            },
+            Some(msg) = surge_stream.next() => match msg {
+                Ok((m, _)) => lock(core).on_surge_ref(m.data),
+                Err(e) => receive_error(node, &mut limiter, wall_s(tokio::time::Instant::now()), "surge_ref", &e),
+            },
+            _ = tokio::time::sleep_until(next_due.unwrap_or_else(tokio::time::Instant::now)), if next_due.is_some() => {
+                let now = wall_s(tokio::time::Instant::now());
+                while let Some(s) = delayed.pop_due(now) {
+                    io.publish_nav(&s);
+                }
+            }
+            _ = ticker.tick() => {
+                let (s, publish_clock, faulty) = {
+                    let mut sim = lock(core);
+                    let s = if first { sim.sample() } else { sim.tick() };
+                    let faulty = sim.through_faults(&s);
+                    (s, sim.config().clock_published(), faulty)
+                };
+                first = false;
+                if publish_clock && clock.is_none() && !clock_failed {
+                    // publish_clock switched on by a parameter set.
+                    match SimIo::clock_publisher(node) {
+                        Ok(p) => clock = Some(p),
+                        Err(e) => {
+                            node.log(LogLevel::Error, &format!("cannot publish /clock: {e}"));
+                            clock_failed = true;
+                        }
+                    }
+                }
+                io.publish_clock_and_truth(&s, clock.as_ref().filter(|_| publish_clock));
+                match faulty {
+                    Some(d) if d.delay_s <= 0.0 && delayed.is_empty() => io.publish_nav(&d.sample),
+                    Some(d) => {
+                        let now = wall_s(tokio::time::Instant::now());
+                        // Simulated seconds to wall seconds at the ticker's scale.
+                        if let Some(old) = delayed.push(now, d.delay_s / config.time_scale, d.sample) {
+                            io.publish_nav(&old);
+                        }
+                    }
+                    None => {}
+                }
+            }
+        }
+    }
+}
+
+/// Seconds between two log lines about references that could not be
+/// received.
+const RECEIVE_LOG_PERIOD_S: f64 = 5.0;
+
+/// A reference the middleware could not deliver: logged (rate limited),
+/// never dropped in silence. The vessel keeps the last good reference.
+fn receive_error(
+    node: &RosNode,
+    limiter: &mut RateLimiter<&'static str>,
+    wall_s: f64,
+    topic: &'static str,
+    e: &ros2_client::ReadError,
+) {
+    let v = limiter.check(topic, wall_s);
+    if v != Verdict::Suppress {
+        node.log(
+            LogLevel::Warn,
+            &format!("cannot receive a {topic} message: {e}{}", v.suffix()),
+        );
+    }
+}

@@ -1,0 +1,28 @@
+//! The offline simulator: scenarios, the closed loop of law and vessel, and
+//! the summary of a run. Above the core crate, below the analyses, the
+//! report files and the nodes; no I/O but the scenario file the build
+//! embeds.
+
+mod run;
+mod scenario;
+mod summary;
+
+pub use run::{run, run_law_with, run_with, Sample};
+pub use scenario::{CurrentSpec, Scenario, StartPose, VesselKind, SECTION_VI_YAML};
+pub use summary::{
+    absolute_sideslip_rad, analytic_steady_state, ConvergenceTimes, FinalValues, SinceTime,
+    Summary, SummaryBuilder,
+};
+
+use adaptive_los_core::GuidanceError;
+
+/// What a simulation can refuse.
+#[derive(Debug, thiserror::Error, Clone, PartialEq)]
+pub enum SimError {
+    /// The scenario is malformed or inconsistent.
+    #[error("invalid scenario: {0}")]
+    InvalidScenario(String),
+    /// The law refused its parameters, its path or a step.
+    #[error(transparent)]
+    Guidance(#[from] GuidanceError),
+}
