@@ -1,6 +1,6 @@
 //! The closed loop of one scenario: law and vessel, step after step.
 
-use adaptive_los_core::law::{GuidanceLaw, IdealSurgeLoop};
+use adaptive_los_core::interface::{GuidanceLaw, IdealSurgeLoop};
 use adaptive_los_core::{AnyOutput, LawDetail, VesselMode, VesselState};
 
 use super::{Scenario, SimError};

@@ -31,7 +31,7 @@
 //! clockwise from North, body x forward / y starboard, SI units, radians.
 //!
 //! Layers, each using only those above it in this list: [`angle`],
-//! [`frames`], [`math`], [`error`], [`current`] -> [`path`] -> [`law`] (the
+//! [`frames`], [`math`], [`error`], [`current`] -> [`path`] -> [`interface`] (the
 //! trait and the types every law shares) -> [`laws`] -> [`registry`] (all
 //! laws by name); [`vessel`] beside the laws.
 
@@ -39,7 +39,7 @@ pub mod angle;
 pub mod current;
 pub mod error;
 pub mod frames;
-pub mod law;
+pub mod interface;
 pub mod laws;
 pub mod math;
 pub mod path;
@@ -49,7 +49,7 @@ pub mod vessel;
 pub use current::CurrentEstimate;
 pub use error::GuidanceError;
 pub use frames::{PointNed, VectorNed};
-pub use law::{GuidanceLaw, GuidanceOutput, IdealSurgeLoop, Measurement};
+pub use interface::{GuidanceLaw, GuidanceOutput, IdealSurgeLoop, Measurement};
 pub use laws::{
     AdaptiveDetail, AdaptiveLos, AdaptiveLosParams, AdaptiveOutput, Alos, AlosParams,
     FollowingParams, Ilos, IlosParams, Los, LosParams, ObserverState,

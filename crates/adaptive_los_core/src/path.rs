@@ -22,7 +22,7 @@ pub struct WaypointPath {
     tangent_ned: Vec<VectorNed>,
 }
 
-/// Along- and cross-track errors of eqs. (8)-(9), in the frame of one segment.
+/// Along- and cross-track errors of eqs. (8)-(10), in the frame of one segment.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PathErrors {
     /// Along-track error xe, metres (positive ahead of the particle).
@@ -119,7 +119,7 @@ impl WaypointPath {
         self.tangent_ned[segment.min(self.tangent_ned.len() - 1)]
     }
 
-    /// Eqs. (8)-(9) for `segment`: as [`path_errors`], with the segment's
+    /// Eqs. (8)-(10) for `segment`: as [`path_errors`], with the segment's
     /// precomputed tangent.
     pub fn errors_on(
         &self,
@@ -158,14 +158,14 @@ impl WaypointPath {
     }
 }
 
-/// Eqs. (8)-(9): errors of `position_ned` relative to the particle at
+/// Eqs. (8)-(10): errors of `position_ned` relative to the particle at
 /// `particle_ned`, rotated into the path frame of angle `gamma_p_rad`.
 pub fn path_errors(position_ned: PointNed, particle_ned: PointNed, gamma_p_rad: f64) -> PathErrors {
     let (s, c) = gamma_p_rad.sin_cos();
     errors_along(position_ned, particle_ned, VectorNed::new(c, s))
 }
 
-/// Eqs. (8)-(9) with the unit tangent (cos gamma_p, sin gamma_p) given.
+/// Eqs. (8)-(10) with the unit tangent (cos gamma_p, sin gamma_p) given.
 fn errors_along(
     position_ned: PointNed,
     particle_ned: PointNed,

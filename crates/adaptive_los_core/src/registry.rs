@@ -10,7 +10,7 @@ use std::str::FromStr;
 
 use crate::current::CurrentEstimate;
 use crate::error::GuidanceError;
-use crate::law::{GuidanceLaw, GuidanceOutput, IdealSurgeLoop, Measurement};
+use crate::interface::{GuidanceLaw, GuidanceOutput, IdealSurgeLoop, Measurement};
 use crate::laws::{
     AdaptiveDetail, AdaptiveLos, AdaptiveLosParams, Alos, AlosDetail, AlosParams, Ilos, IlosDetail,
     IlosParams, Los, LosParams,
@@ -261,6 +261,7 @@ macro_rules! each_law {
 }
 
 /// A law's output as an [`AnyOutput`].
+#[inline]
 fn any<D: Into<LawDetail>>(
     r: Result<GuidanceOutput<D>, GuidanceError>,
 ) -> Result<AnyOutput, GuidanceError> {

@@ -24,7 +24,7 @@
 
 use crate::angle::wrap_to_pi;
 use crate::error::{check, GuidanceError};
-use crate::law::Measurement;
+use crate::interface::Measurement;
 use crate::laws::following::{integrate_over, FollowingParams, HeadingLaw, PathFollowing, Tick};
 use crate::math::project;
 

@@ -6,11 +6,11 @@
 //!
 //! These laws steer onto the line but hold ur = Ut, so nothing makes the
 //! vessel keep pace with the particle: the along-track error xe (measured
-//! against the same particle as for the paper's law, eqs. 6-8) drifts
+//! against the same particle as for the paper's law, eqs. 6-10) drifts
 //! whenever the current has an along-path component.
 
 use crate::error::{check, GuidanceError};
-use crate::law::{check_time_step, GuidanceLaw, GuidanceOutput, Measurement};
+use crate::interface::{check_time_step, GuidanceLaw, GuidanceOutput, Measurement};
 use crate::math::{rk4_with_input, substeps};
 use crate::path::{PathErrors, WaypointPath};
 
@@ -65,7 +65,7 @@ impl FollowingParams {
 /// interval, for a heading law to use.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Tick {
-    /// Errors at the end of the interval, eqs. (8)-(9).
+    /// Errors at the end of the interval, eqs. (8)-(10).
     pub errors: PathErrors,
     /// gamma_p of the active segment, radians.
     pub gamma_p_rad: f64,
@@ -190,7 +190,7 @@ impl<H: HeadingLaw> PathFollowing<H> {
     }
 
     /// Validates the inputs, moves the particle by `dt_s` (not on the first
-    /// step), evaluates eqs. (5)-(9), integrates the law's state and
+    /// step), evaluates eqs. (5)-(10), integrates the law's state and
     /// evaluates its heading.
     #[allow(clippy::type_complexity)]
     fn advance(

@@ -23,7 +23,7 @@
 
 use crate::angle::wrap_to_pi;
 use crate::error::{check, GuidanceError};
-use crate::law::Measurement;
+use crate::interface::Measurement;
 use crate::laws::following::{integrate_over, FollowingParams, HeadingLaw, PathFollowing, Tick};
 
 /// Default integral gain sigma, m/s (damping 1/sqrt(2) at Section VI).

@@ -20,7 +20,7 @@
 
 use crate::angle::wrap_to_pi;
 use crate::error::GuidanceError;
-use crate::law::Measurement;
+use crate::interface::Measurement;
 use crate::laws::following::{FollowingParams, HeadingLaw, PathFollowing, Tick};
 
 /// Parameters of conventional LOS: only the common ones.

@@ -9,7 +9,7 @@ pub use autopilot::AutopilotParams;
 
 use crate::angle::wrap_to_pi;
 use crate::frames::{PointNed, VectorNed};
-use crate::law::Measurement;
+use crate::interface::Measurement;
 
 /// Kinematic state of the vessel.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -3,29 +3,31 @@
 //! corrected signs of (18), (35) and (42)).
 //!
 //! Pure: measurements and a time step in, references and estimates out. No
-//! clock reads, no I/O, no allocation per step. The observers are in
-//! [`observer`], the references in [`references`], the tuning in
-//! [`params`].
+//! clock reads, no I/O, no allocation per step. The observers' states are
+//! in [`state`], their equations in [`observer`], the references in
+//! [`references`], the tuning in [`params`].
 
 pub mod observer;
 pub mod params;
 pub mod references;
+pub mod state;
 
 use crate::angle::wrap_to_pi;
 use crate::current::CurrentEstimate;
 use crate::error::GuidanceError;
 use crate::frames::PointNed;
-use crate::law::{
+use crate::interface::{
     check_speed, check_time_step, GuidanceLaw, GuidanceOutput, IdealSurgeLoop, Measurement,
 };
 use crate::path::{PathErrors, WaypointPath};
 
-pub use observer::ObserverState;
 pub use params::{along_track_is_hurwitz, AdaptiveLosParams};
 pub use references::ZETA_T_MAX_RAD;
+pub use state::ObserverState;
 
-use observer::{rate_floor_per_s, Drive};
+use observer::rate_floor_per_s;
 use references::{surge_reference, zeta_t_parts};
+use state::Drive;
 
 /// What the paper's law adds to every output: its observers, the terms of
 /// eqs. (26) and (37), its current estimate and two flags.

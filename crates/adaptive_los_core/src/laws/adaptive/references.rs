@@ -2,8 +2,8 @@
 //! eqs. (26)-(28), zeta_t and xi_t of eqs. (34)-(35) and u_rd of eq. (37)
 //! (docs/EQUATIONS.md; (35) with its corrected sign).
 
-use super::observer::{Drive, ObserverState};
 use super::params::AdaptiveLosParams;
+use super::state::{Drive, ObserverState};
 
 /// |zeta_t| is kept below this (radians, 85 deg). The law assumes
 /// |zeta_t| < 90 deg; at 90 deg eq. (37) needs infinite speed.

@@ -15,7 +15,7 @@ pub struct GuidanceOutput<D> {
     /// limits for the paper's law; the constant Ut for the path-following
     /// laws).
     pub u_rd_m_s: f64,
-    /// Measured along/cross-track errors, eqs. (8)-(9).
+    /// Measured along/cross-track errors, eqs. (8)-(10).
     pub errors: PathErrors,
     /// gamma_p of the active segment, radians.
     pub gamma_p_rad: f64,
@@ -32,6 +32,7 @@ pub struct GuidanceOutput<D> {
 impl<D> GuidanceOutput<D> {
     /// The same output with its detail converted (into a registry's enum
     /// of all laws, for instance).
+    #[inline]
     pub fn map_detail<E>(self, f: impl FnOnce(D) -> E) -> GuidanceOutput<E> {
         GuidanceOutput {
             psi_d_rad: self.psi_d_rad,

@@ -1,4 +1,4 @@
-//! One interface for every guidance law, so that a simulator, a comparison
+//! The interface of every guidance law, so that a simulator, a comparison
 //! or a ROS node can swap them: measurements and a time step in, heading
 //! and surge references out (one call per tick, as nav2's controller
 //! plugins). This layer knows no particular law; the laws are in
