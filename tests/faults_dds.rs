@@ -13,6 +13,7 @@ mod common;
 use std::time::{Duration, Instant};
 
 use common::*;
+use serde::{Deserialize, Serialize};
 
 const S: Duration = Duration::from_secs(1);
 const GAMMA_P_RAD: f64 = 1.2793395323170296; // atan2(200, 60)
@@ -435,6 +436,64 @@ fn an_invalid_path_is_rejected_and_the_old_one_kept() {
         assert_all_finite(&mon);
     });
 }
+
+/// A sample the guidance node cannot decode (a one-byte payload under the
+/// name `std_msgs/Float64` on `nav/heading`): not dropped in silence, but
+/// counted in `/diagnostics` with a WARN that names the input, and the node
+/// keeps steering on the next good heading.
+#[test]
+fn an_undecodable_input_is_counted_and_reported() {
+    if !inside_private_net() {
+        return;
+    }
+    let _one = serial();
+    let domain = 66;
+    runtime().block_on(async {
+        let mut mon = Monitor::new(domain);
+        let mut guidance = start_guidance(domain, &[]).await;
+        let bogus = mon.publisher::<TruncatedFloat64>("nav/heading");
+        mon.wait_inputs_matched(20 * S).await;
+        let mut feed = Feed::new();
+        feed.good(&mon, 2.0).await;
+        thrice(|| {
+            let _ = bogus.publish(TruncatedFloat64 { byte: 7 });
+        })
+        .await;
+        mon.wait_for("receive errors in the diagnostics", 4 * S, |o| {
+            o.last_diag().is_some_and(|d| {
+                d.num("receive_errors_heading") >= 1.0
+                    && d.level == 1
+                    && d.message.contains("could not be received")
+            })
+        })
+        .await;
+        mon.wait_for("a rosout warning naming the input", 3 * S, |o| {
+            !o.rosout_with("cannot receive a heading message").is_empty()
+        })
+        .await;
+        let steps = mon.obs().last_diag().map_or(0.0, |d| d.num("steps"));
+        feed.good(&mon, 1.0).await;
+        mon.wait_for("still stepping", 3 * S, |o| {
+            o.last_diag().is_some_and(|d| d.num("steps") > steps)
+        })
+        .await;
+        drop(bogus);
+        guidance.stop();
+        assert_all_finite(&mon);
+    });
+}
+
+/// One byte where a `std_msgs/Float64` has eight: its CDR does not decode.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+struct TruncatedFloat64 {
+    byte: u8,
+}
+
+impl adaptive_los::ros::RosMessage for TruncatedFloat64 {
+    const PACKAGE: &'static str = "std_msgs";
+    const NAME: &'static str = "Float64";
+}
+impl ros2_client::Message for TruncatedFloat64 {}
 
 /// Restarts over DDS (Section VI at 20x): a new guidance node started
 /// mid-run re-converges; a restarted sim (time back to 0) is detected

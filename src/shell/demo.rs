@@ -136,48 +136,61 @@ async fn watch(opts: &DemoOptions) -> Result<DemoResult, NodeError> {
     let heading_sub = node.create_subscription::<Float64>("nav/heading", q)?;
     let spinner = node.spawn_background_tokio()?;
     let outcome = async {
-    let mut errs = Box::pin(err_sub.async_stream());
-    let mut speeds = Box::pin(speed_sub.async_stream());
-    let mut dirs = Box::pin(dir_sub.async_stream());
-    let mut surges = Box::pin(surge_sub.async_stream());
-    let mut headings = Box::pin(heading_sub.async_stream());
+        let mut errs = Box::pin(err_sub.async_stream());
+        let mut speeds = Box::pin(speed_sub.async_stream());
+        let mut dirs = Box::pin(dir_sub.async_stream());
+        let mut surges = Box::pin(surge_sub.async_stream());
+        let mut headings = Box::pin(heading_sub.async_stream());
 
-    let mut r = DemoResult::default();
-    let mut next_report_s = 0.0;
-    let wall_budget = Duration::from_secs_f64(opts.duration_s / opts.time_scale * 3.0 + 30.0);
-    let deadline = tokio::time::Instant::now() + wall_budget;
-    let started = Instant::now();
-    let mut got_any = false;
-    while r.t_s < opts.duration_s {
-        tokio::select! {
-            _ = tokio::time::sleep_until(deadline) => {
-                return Err(NodeError::Config(format!(
-                    "demo: {} after {:.0} s of wall time (simulated time reached {:.1} s); see the logs in {}",
-                    if got_any { "too slow" } else { "no data from the guidance node" },
-                    wall_budget.as_secs_f64(), r.t_s, opts.log_dir.display()
-                )));
-            }
-            Some(Ok((m, _))) = errs.next() => {
-                got_any = true;
-                r.t_s = time_to_secs(&m.header.stamp);
-                r.xe_m = m.vector.x;
-                r.ye_m = m.vector.y;
-                if opts.progress && r.t_s >= next_report_s {
-                    println!(
-                        "t = {:6.1} s  (wall {:5.1} s)  xe = {:8.3} m  ye = {:8.3} m  Uc_hat = {:.3} m/s  beta_c_hat = {:7.2} deg",
-                        r.t_s, started.elapsed().as_secs_f64(), r.xe_m, r.ye_m,
-                        r.current_speed_m_s, r.current_direction_rad.to_degrees()
-                    );
-                    next_report_s += 25.0;
+        let mut r = DemoResult::default();
+        let mut next_report_s = 0.0;
+        let wall_budget = Duration::from_secs_f64(opts.duration_s / opts.time_scale * 3.0 + 30.0);
+        let deadline = tokio::time::Instant::now() + wall_budget;
+        let started = Instant::now();
+        let mut got_any = false;
+        let mut lost = 0u64;
+        while r.t_s < opts.duration_s {
+            tokio::select! {
+                _ = tokio::time::sleep_until(deadline) => {
+                    return Err(NodeError::Config(format!(
+                        "demo: {} after {:.0} s of wall time (simulated time reached {:.1} s); see the logs in {}",
+                        if got_any { "too slow" } else { "no data from the guidance node" },
+                        wall_budget.as_secs_f64(), r.t_s, opts.log_dir.display()
+                    )));
                 }
+                Some(msg) = errs.next() => {
+                    let Some(m) = received(msg, "tracking_error", &mut lost) else { continue };
+                    got_any = true;
+                    r.t_s = time_to_secs(&m.header.stamp);
+                    r.xe_m = m.vector.x;
+                    r.ye_m = m.vector.y;
+                    if opts.progress && r.t_s >= next_report_s {
+                        println!(
+                            "t = {:6.1} s  (wall {:5.1} s)  xe = {:8.3} m  ye = {:8.3} m  Uc_hat = {:.3} m/s  beta_c_hat = {:7.2} deg",
+                            r.t_s, started.elapsed().as_secs_f64(), r.xe_m, r.ye_m,
+                            r.current_speed_m_s, r.current_direction_rad.to_degrees()
+                        );
+                        next_report_s += 25.0;
+                    }
+                }
+                Some(msg) = speeds.next() => if let Some(m) = received(msg, "current/speed", &mut lost) {
+                    r.current_speed_m_s = m.data;
+                },
+                Some(msg) = dirs.next() => if let Some(m) = received(msg, "current/direction", &mut lost) {
+                    r.current_direction_rad = m.data;
+                },
+                Some(msg) = surges.next() => if let Some(m) = received(msg, "surge_ref", &mut lost) {
+                    r.u_rd_m_s = m.data;
+                },
+                Some(msg) = headings.next() => if let Some(m) = received(msg, "nav/heading", &mut lost) {
+                    r.psi_rad = wrap_to_pi(m.data);
+                },
             }
-            Some(Ok((m, _))) = speeds.next() => r.current_speed_m_s = m.data,
-            Some(Ok((m, _))) = dirs.next() => r.current_direction_rad = m.data,
-            Some(Ok((m, _))) = surges.next() => r.u_rd_m_s = m.data,
-            Some(Ok((m, _))) = headings.next() => r.psi_rad = wrap_to_pi(m.data),
         }
-    }
-    Ok(r)
+        if lost > 0 {
+            log::warn!("demo monitor: {lost} messages could not be received");
+        }
+        Ok(r)
     }
     .await;
     // Subscriptions go before the participant (RustDDS logs an error for
@@ -185,6 +198,25 @@ async fn watch(opts: &DemoOptions) -> Result<DemoResult, NodeError> {
     drop((err_sub, speed_sub, dir_sub, surge_sub, heading_sub));
     node.shutdown(spinner).await;
     outcome
+}
+
+/// The message of one receive, or `None` when the middleware could not
+/// deliver it: counted in `lost`, the first one logged.
+fn received<M, I>(
+    msg: Result<(M, I), ros2_client::ReadError>,
+    topic: &str,
+    lost: &mut u64,
+) -> Option<M> {
+    match msg {
+        Ok((m, _)) => Some(m),
+        Err(e) => {
+            if *lost == 0 {
+                log::warn!("demo monitor: cannot receive a {topic} message: {e}");
+            }
+            *lost += 1;
+            None
+        }
+    }
 }
 
 /// The final table: the paper's Section VI values next to the measured ones.

@@ -429,6 +429,14 @@ impl Monitor {
         }
     }
 
+    /// A reliable publisher of any message type on `topic` (for samples
+    /// the guidance node cannot decode, say).
+    pub fn publisher<M: RosMessage>(&mut self, topic: &str) -> Publisher<M> {
+        self.node
+            .create_publisher::<M>(topic, qos::publisher())
+            .expect("publisher")
+    }
+
     pub fn obs(&self) -> MutexGuard<'_, Observed> {
         self.obs.lock().unwrap()
     }
