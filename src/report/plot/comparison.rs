@@ -95,14 +95,7 @@ fn draw_comparison<DB: DrawingBackend>(
                 PathElement::new(vec![(x, y), (x + 22, y)], line_style(color, 2))
             });
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK.mix(0.3))
-        .label_font((FONT, 16))
-        .draw()
-        .msg()?;
+    draw_legend(&mut chart, SeriesLabelPosition::LowerRight, 0.9, 16)?;
     Ok(())
 }
 

@@ -242,14 +242,7 @@ fn draw_trajectory<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, d: &Figure
         .msg()?
         .label("vessel at the same times")
         .legend(|(x, y)| Circle::new((x + 11, y), 5, BLUE_.filled()));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK.mix(0.3))
-        .label_font((FONT, 15))
-        .draw()
-        .msg()?;
+    draw_legend(&mut chart, SeriesLabelPosition::LowerRight, 0.9, 15)?;
     Ok(())
 }
 

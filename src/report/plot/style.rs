@@ -2,6 +2,7 @@
 //! North-East chart) that every figure shares.
 
 use adaptive_los_core::LawKind;
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
@@ -114,6 +115,49 @@ pub(super) fn finite_runs<'a>(xs: &'a [f64], ys: &'a [f64]) -> Vec<Vec<(f64, f64
     runs
 }
 
+/// A chart on f64 axes, as every figure draws.
+pub(super) type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// The grid, tick labels and axis titles of a time panel or a North-East
+/// chart.
+pub(super) fn draw_mesh<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    x_desc: &str,
+    y_desc: &str,
+) -> Drawn {
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
+        .label_style((FONT, 14))
+        .axis_desc_style((FONT, 15))
+        .bold_line_style(BLACK.mix(0.12))
+        .light_line_style(BLACK.mix(0.04))
+        .max_light_lines(2)
+        .draw()
+        .msg()
+}
+
+/// The legend box at `position`, on a white background of opacity
+/// `background`, in `font_px` text.
+pub(super) fn draw_legend<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    position: SeriesLabelPosition,
+    background: f64,
+    font_px: u32,
+) -> Drawn {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(background))
+        .border_style(BLACK.mix(0.3))
+        .label_font((FONT, font_px))
+        .draw()
+        .msg()
+}
+
 /// A time-series panel: title, unit, curves over `t`.
 pub(super) fn time_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
@@ -138,19 +182,7 @@ pub(super) fn time_panel<DB: DrawingBackend>(
         .y_label_area_size(66)
         .build_cartesian_2d(t0..t1, y0..y1)
         .msg()?;
-    chart
-        .configure_mesh()
-        .x_desc("t (s)")
-        .y_desc(unit)
-        .x_label_formatter(&tick)
-        .y_label_formatter(&tick)
-        .label_style((FONT, 14))
-        .axis_desc_style((FONT, 15))
-        .bold_line_style(BLACK.mix(0.12))
-        .light_line_style(BLACK.mix(0.04))
-        .max_light_lines(2)
-        .draw()
-        .msg()?;
+    draw_mesh(&mut chart, "t (s)", unit)?;
     for c in &shown {
         let color = c.color;
         let style = line_style(color, 2);
@@ -182,14 +214,7 @@ pub(super) fn time_panel<DB: DrawingBackend>(
         .msg()?;
         return Ok(());
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK.mix(0.3))
-        .label_font((FONT, 14))
-        .draw()
-        .msg()?;
+    draw_legend(&mut chart, SeriesLabelPosition::UpperRight, 0.85, 14)?;
     Ok(())
 }
 
@@ -223,14 +248,7 @@ pub(super) fn ne_chart<'a, DB: DrawingBackend>(
     title: &str,
     east: (f64, f64),
     north: (f64, f64),
-) -> Result<
-    ChartContext<
-        'a,
-        DB,
-        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
-    >,
-    String,
-> {
+) -> Result<Chart<'a, DB>, String> {
     let (w, h) = area.dim_in_pixel();
     let px = (
         f64::from(w.saturating_sub(TRAJ_LABEL_Y + 2 * TRAJ_MARGIN).max(10)),
@@ -251,19 +269,7 @@ pub(super) fn ne_chart<'a, DB: DrawingBackend>(
         .y_label_area_size(TRAJ_LABEL_Y)
         .build_cartesian_2d(e.0..e.1, n.0..n.1)
         .msg()?;
-    chart
-        .configure_mesh()
-        .x_desc("East (m)")
-        .y_desc("North (m)")
-        .x_label_formatter(&tick)
-        .y_label_formatter(&tick)
-        .label_style((FONT, 14))
-        .axis_desc_style((FONT, 15))
-        .bold_line_style(BLACK.mix(0.12))
-        .light_line_style(BLACK.mix(0.04))
-        .max_light_lines(2)
-        .draw()
-        .msg()?;
+    draw_mesh(&mut chart, "East (m)", "North (m)")?;
     Ok(chart)
 }
 
