@@ -2,7 +2,7 @@
 
 This is what a ROS user would write inside an rclpy node: the same law as
 ``src/guidance.rs`` (``AdaptiveLos::step``), equation for equation from
-``shared/paper/EQUATIONS.md`` with its three sign corrections, using only
+``docs/EQUATIONS.md`` with its three sign corrections, using only
 the ``math`` module: no numpy, no compiled extensions. It keeps the Rust
 core's behaviour (RK4 with the drive interpolated between samples and
 sub-steps sized to the fastest observer rate, parameter projection, segment
