@@ -312,3 +312,108 @@ proptest! {
         }
     }
 }
+
+/// Remark 1's ideal vessel under `law` for `steps` steps of `dt_s` in
+/// `current`, from `state`; calls `each` with every output.
+fn ideal_run(
+    law: &mut AdaptiveLos,
+    state: &mut VesselState,
+    current: VectorNed,
+    dt_s: f64,
+    steps: usize,
+    mut each: impl FnMut(&adaptive_los_core::AdaptiveOutput),
+) {
+    for _ in 0..steps {
+        let mut meas = state.measurement();
+        for _ in 0..50 {
+            meas.ur_m_s = law.preview(&meas, dt_s).unwrap().u_rd_m_s;
+        }
+        let o = law.step(&meas, dt_s).unwrap();
+        state.heading_rad = o.psi_d_rad;
+        state.ur_m_s = o.u_rd_m_s;
+        state.position_ned += dt_s * state.ground_velocity_ned(current);
+        each(&o);
+    }
+}
+
+/// Switched off and on again (a managed node deactivated while the
+/// operator took the helm): the particle restarts at the path point nearest
+/// the vessel, so the vessel is not sent chasing a particle that ran on;
+/// the learned current is kept, so it re-converges faster than a law that
+/// restarts there with nothing learned.
+#[test]
+fn resume_restarts_the_particle_beside_the_vessel_and_keeps_the_current() {
+    let scenario = Scenario::section_vi();
+    let path = scenario.path().unwrap();
+    let current = scenario.current.velocity_ned_m_s();
+    let dt = 0.01;
+    let mut law = AdaptiveLos::new(scenario.guidance, path.clone()).unwrap();
+    let mut state = scenario.vessel().state;
+    ideal_run(&mut law, &mut state, current, dt, 30_000, |_| {});
+    let learned = law.current_estimate();
+    assert!((learned.speed_m_s - 1.0).abs() < 1e-3);
+
+    // The operator drives 150 m off to port of the track and stops 400 m
+    // short of where the particle was, then hands back.
+    let gamma = path.gamma_p_rad(0);
+    let (along, normal) = (
+        VectorNed::new(gamma.cos(), gamma.sin()),
+        VectorNed::new(-gamma.sin(), gamma.cos()),
+    );
+    state.position_ned += -400.0 * along - 150.0 * normal;
+    state.ur_m_s = 2.0;
+    let meas = state.measurement();
+
+    let mut cold = AdaptiveLos::new(scenario.guidance, path.clone()).unwrap();
+    let mut after_gap = law.clone();
+    let resumed = law.resume_at(&meas).unwrap();
+    // The particle sits abeam the vessel: no along-track error, the whole
+    // offset is cross-track (ye > 0 is starboard of the path).
+    assert!(resumed.errors.xe_m.abs() < 1e-9, "{:?}", resumed.errors);
+    assert!(
+        (resumed.errors.ye_m + 150.0).abs() < 1e-6,
+        "{:?}",
+        resumed.errors
+    );
+    let o = law.observer();
+    assert_eq!(
+        (o.xe_hat_m, o.ye_hat_m),
+        (resumed.errors.xe_m, resumed.errors.ye_m)
+    );
+    // The learned current, unchanged.
+    let c = resumed.detail.current;
+    assert!((c.speed_m_s - learned.speed_m_s).abs() < 1e-12);
+    assert!((c.direction_rad - learned.direction_rad).abs() < 1e-12);
+    // Continuing the old particle instead (a 120 s pause): it ran on.
+    let gap = after_gap.step_after_gap(&meas, 120.0).unwrap();
+    assert!(gap.errors.xe_m < -900.0, "{:?}", gap.errors);
+
+    // Time until the cross-track error is within 1 m and the current
+    // estimate within 1 % of the truth, and stays so.
+    let settle = |law: &mut AdaptiveLos| {
+        let mut s = state;
+        let mut settled_at = None;
+        let mut k = 0usize;
+        ideal_run(law, &mut s, current, dt, 60_000, |o| {
+            k += 1;
+            let good = o.errors.ye_m.abs() < 1.0
+                && (o.detail.current.speed_m_s - 1.0).abs() < 0.01
+                && (o.detail.current.direction_rad.to_degrees() + 40.0).abs() < 0.6;
+            match (good, settled_at) {
+                (true, None) => settled_at = Some(k as f64 * dt),
+                (false, Some(_)) => settled_at = None,
+                _ => {}
+            }
+        });
+        settled_at.expect("never settled")
+    };
+    let warm_s = settle(&mut law);
+    // The same restart abeam the vessel, with nothing learned.
+    cold.resume_at(&meas).unwrap();
+    let cold_s = settle(&mut cold);
+    eprintln!("settled after resume {warm_s:.1} s, after a cold restart {cold_s:.1} s");
+    assert!(
+        warm_s < cold_s,
+        "resume {warm_s} s vs cold start {cold_s} s"
+    );
+}

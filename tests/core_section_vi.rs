@@ -174,6 +174,9 @@ impl GuidanceLaw for DefaultIdeal {
     fn preview(&self, meas: &Measurement, dt_s: f64) -> Result<AdaptiveOutput, GuidanceError> {
         self.0.preview(meas, dt_s)
     }
+    fn resume_at(&mut self, meas: &Measurement) -> Result<AdaptiveOutput, GuidanceError> {
+        self.0.resume_at(meas)
+    }
     fn set_path(&mut self, path: WaypointPath) {
         self.0.set_path(path);
     }

@@ -23,6 +23,9 @@ impl GuidanceLaw for Recorder<'_> {
     fn preview(&self, meas: &Measurement, dt_s: f64) -> Result<AnyOutput, GuidanceError> {
         self.law.preview(meas, dt_s)
     }
+    fn resume_at(&mut self, meas: &Measurement) -> Result<AnyOutput, GuidanceError> {
+        self.law.resume_at(meas)
+    }
     fn set_path(&mut self, path: WaypointPath) {
         self.law.set_path(path);
     }

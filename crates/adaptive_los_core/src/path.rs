@@ -150,6 +150,30 @@ impl WaypointPath {
         k
     }
 
+    /// The point of the path nearest `position_ned`: its arc length from
+    /// the first waypoint (m) and its segment. The path is the polyline
+    /// from the first waypoint on, continued along the last segment beyond
+    /// the last waypoint (as the particle moves); a tie goes to the earlier
+    /// segment.
+    pub fn nearest(&self, position_ned: PointNed) -> (f64, usize) {
+        let last = self.segment_count() - 1;
+        let mut best = (f64::INFINITY, 0.0, 0);
+        for k in 0..=last {
+            let along = (position_ned - self.waypoints_ned[k]).dot(&self.tangent_ned[k]);
+            let len = self.arc_length_m[k + 1] - self.arc_length_m[k];
+            let along = if k == last {
+                along.max(0.0)
+            } else {
+                along.clamp(0.0, len)
+            };
+            let d = (position_ned - (self.waypoints_ned[k] + along * self.tangent_ned[k])).norm();
+            if d < best.0 {
+                best = (d, self.arc_length_m[k] + along, k);
+            }
+        }
+        (best.1, best.2)
+    }
+
     /// Position of the virtual particle (xt, yt) at arc length `s_m` on `segment`
     /// (eqs. 6-7 integrated).
     pub fn point_at(&self, s_m: f64, segment: usize) -> PointNed {
@@ -199,6 +223,21 @@ mod tests {
         assert_eq!(p.segment_at(10.0, 1), 0);
         let q = p.point_at(500.0, 1);
         assert!((q - PointNed::new(100.0, 400.0)).norm() < 1e-9);
+    }
+
+    #[test]
+    fn nearest_point_walks_the_polyline_and_its_extension() {
+        let p = WaypointPath::from_flat(&[0.0, 0.0, 100.0, 0.0, 100.0, 50.0]).unwrap();
+        // Beside the first leg, 30 m along it.
+        assert_eq!(p.nearest(PointNed::new(30.0, -7.0)), (30.0, 0));
+        // Beside the second leg, 20 m into it.
+        let (s, k) = p.nearest(PointNed::new(104.0, 20.0));
+        assert!((s - 120.0).abs() < 1e-12 && k == 1, "{s} {k}");
+        // Past the last waypoint: on its extension.
+        let (s, k) = p.nearest(PointNed::new(100.0, 90.0));
+        assert!((s - 190.0).abs() < 1e-12 && k == 1);
+        // Behind the start: the first waypoint.
+        assert_eq!(p.nearest(PointNed::new(-50.0, 3.0)), (0.0, 0));
     }
 
     #[test]

@@ -326,6 +326,10 @@ impl GuidanceLaw for AnyLaw {
         each_law!(self, l => any(l.step_ideal(meas, dt_s, surge)))
     }
 
+    fn resume_at(&mut self, meas: &Measurement) -> Result<AnyOutput, GuidanceError> {
+        each_law!(self, l => any(l.resume_at(meas)))
+    }
+
     fn set_path(&mut self, path: WaypointPath) {
         each_law!(self, l => l.set_path(path));
     }

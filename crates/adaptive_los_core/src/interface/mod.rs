@@ -75,6 +75,21 @@ pub trait GuidanceLaw {
         self.step(meas, f64::MIN_POSITIVE)
     }
 
+    /// The first step after the law was switched off and on again (a
+    /// managed node deactivated, an operator at the helm): the vessel may
+    /// be anywhere, so the particle restarts at the point of the path
+    /// nearest the vessel rather than where it would have got to, and
+    /// nothing is integrated across the pause. What the law learned is
+    /// kept (each law says how).
+    ///
+    /// # Errors
+    /// A non-finite or out-of-range measurement. The state is then left
+    /// untouched.
+    fn resume_at(
+        &mut self,
+        meas: &Measurement,
+    ) -> Result<GuidanceOutput<Self::Detail>, GuidanceError>;
+
     /// One step of Remark 1's ideal vessel, which tracks the heading and
     /// surge references exactly: its relative surge speed *is* the u_rd this
     /// step produces (ur = u_rd, vr = 0; `meas.ur_m_s` and `meas.vr_m_s`

@@ -270,6 +270,27 @@ impl<H: HeadingLaw> GuidanceLaw for PathFollowing<H> {
         self.advance(meas, dt_s).map(|(_, _, out)| out)
     }
 
+    /// The particle restarts abeam the vessel; the learned state (ILOS's
+    /// integral, ALOS's crab angle) is kept, as at a segment switch, and
+    /// re-converges if the pause changed what it compensates.
+    fn resume_at(
+        &mut self,
+        meas: &Measurement,
+    ) -> Result<GuidanceOutput<H::Detail>, GuidanceError> {
+        let c = H::following(&self.params);
+        meas.validate(c.max_relative_speed_m_s)?;
+        let (s_m, segment) = self.path.nearest(meas.position_ned);
+        let before = self.tracker;
+        self.tracker = Tracker {
+            time_s: s_m / c.virtual_speed_m_s,
+            segment,
+            prev_ye_m: None,
+        };
+        // A first step from there: dt is only validated.
+        self.step(meas, c.max_step_s)
+            .inspect_err(|_| self.tracker = before)
+    }
+
     /// The learned state belongs to one path direction (ILOS's integral,
     /// ALOS's crab angle), so a new path starts it from zero, with the
     /// particle at the new first waypoint. (At a switch between segments

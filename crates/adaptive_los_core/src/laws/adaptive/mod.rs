@@ -224,6 +224,44 @@ impl AdaptiveLos {
         Ok(out)
     }
 
+    /// The first step after a pause in which the law was switched off (see
+    /// [`GuidanceLaw::resume_at`]): the particle restarts at the point of
+    /// the path nearest the vessel, so the vessel is not left far behind a
+    /// particle that ran on; the learned current is kept (it belongs to the
+    /// water), re-expressed in the frame of that segment; the error
+    /// estimates xe_hat, ye_hat are seeded with the errors measured there,
+    /// and nothing is integrated across the pause.
+    ///
+    /// # Errors
+    /// A non-finite or out-of-range measurement. The state is then left
+    /// untouched.
+    pub fn resume_at(&mut self, meas: &Measurement) -> Result<AdaptiveOutput, GuidanceError> {
+        meas.validate(self.params.max_relative_speed_m_s)?;
+        let current = self.current_estimate();
+        let (s_m, segment) = self.path.nearest(meas.position_ned);
+        let particle_ned = self.path.point_at(s_m, segment);
+        let errors = self
+            .path
+            .errors_on(meas.position_ned, particle_ned, segment);
+        let (tx, ty) = self.re_express(&current, segment);
+        let before = self.state;
+        self.state = LawState {
+            observer: ObserverState {
+                xe_hat_m: errors.xe_m,
+                ye_hat_m: errors.ye_m,
+                theta_x_hat_m_s: tx,
+                theta_y_hat_m_s: ty,
+            },
+            time_s: s_m / self.params.virtual_speed_m_s,
+            segment,
+            prev_drive: None,
+            u_rd_limited: false,
+        };
+        // A first step from there: dt is only validated.
+        self.step(meas, self.params.max_step_s)
+            .inspect_err(|_| self.state = before)
+    }
+
     /// One step of Remark 1's ideal vessel, whose relative surge speed is
     /// the reference this step produces (ur = u_rd, vr = 0; `meas.ur_m_s`
     /// and `meas.vr_m_s` are ignored). See [`GuidanceLaw::step_ideal`];
@@ -458,6 +496,10 @@ impl GuidanceLaw for AdaptiveLos {
         surge: &mut IdealSurgeLoop,
     ) -> Result<AdaptiveOutput, GuidanceError> {
         AdaptiveLos::step_ideal(self, meas, dt_s, surge)
+    }
+
+    fn resume_at(&mut self, meas: &Measurement) -> Result<AdaptiveOutput, GuidanceError> {
+        AdaptiveLos::resume_at(self, meas)
     }
 
     fn set_path(&mut self, path: WaypointPath) {
