@@ -1,32 +1,79 @@
-# Parameters of guidance_node (node `los_guidance`), the paper's Section VI
-# values. They equal the built-in defaults, so the node started bare behaves
-# the same. Units are in the names; frames: local NED (x North, y East).
+# Parameters of guidance_node (node `los_guidance`): the paper's Section VI
+# values. They equal the built-in defaults, so a bare start behaves the same.
+# Units in brackets and in the names; frames: local NED (x North, y East).
+# Generated from the node's parameter table (`adaptive_los params-file guidance`);
+# `guidance_node --help` and `describe_parameters` say the same.
 #
+#   ros2 run adaptive_los guidance_node --ros-args --params-file guidance_node.yaml
 #   guidance_node --ros-args --params-file msg_config/guidance_node.yaml
 /**/los_guidance:
   ros__parameters:
-    law: adaptive                 # adaptive (the paper) | los | ilos | alos (comparison laws)
-    # Path: flat [n0, e0, n1, e1, ...] in metres NED; >= 2 distinct points.
+
+    # --- Law and path ---
+    # Guidance law: adaptive (the paper's) or a comparison law with its default
+    # gains. (one of: adaptive, los, ilos, alos)
+    law: adaptive
+    # Path as a flat [n0, e0, n1, e1, ...] list in local NED, at least 2 distinct
+    # points. [m]
     waypoints: [0.0, 0.0, 60.0, 200.0]
-    lookahead_m: 50.0             # Delta, eq. (15)
-    virtual_speed_m_s: 5.0        # Ut, eqs. (6)-(7)
-    kx: 0.5                       # along-track gain, eq. (37)
-    k1: 10.0                      # cross-track observer injection, eq. (17)
-    k2: 0.8                       # cross-track adaptation, eq. (18)
-    k3: 10.0                      # along-track observer injection, eq. (39)
-    k4: 1.0                       # along-track adaptation, eq. (40); (41) needs kx+k3 > 0, k4 > 0
-    theta_y_bound_m_s: 2.5        # projection bound M_theta of eq. (18); keep below the vessel speed
-    alpha_sat: 1.0                # v_max of eq. (27): |alpha_y| <= alpha_sat * Delta
-    s_max: 0.99                   # bound on |theta_y_hat / Ur| in eq. (26)
-    epsilon_m_s: 0.001            # sigma of eq. (28)
-    u_rd_min_m_s: 0.0             # vessel speed range for u_rd
+
+    # --- Guidance law, eqs. (15)-(45) ---
+    # Lookahead distance Delta, eq. (15). [m] range [0.1, 1e4]
+    lookahead_m: 50.0
+    # Speed Ut of the virtual particle, eqs. (6)-(7). [m/s] range [0.01, 50]
+    virtual_speed_m_s: 5.0
+    # Along-track error gain kx, eq. (37). [1/s] range [1e-3, 100]
+    kx: 0.5
+    # Cross-track observer injection gain k1, eq. (17). [1/s] range [0, 1e3]
+    k1: 10.0
+    # Cross-track adaptation gain k2, eq. (18). [1/s^2] range [1e-6, 1e6]
+    k2: 0.8
+    # Along-track observer injection gain k3, eq. (39); (41) needs kx + k3 > 0.
+    # [1/s] range [-100, 1e3]
+    k3: 10.0
+    # Along-track adaptation gain k4, eq. (40); (41) needs k4 > 0. [1/s^2]
+    # range [1e-6, 1e6]
+    k4: 1.0
+    # Projection bound M_theta on |theta_y_hat|, eq. (18); keep it below the
+    # vessel speed. [m/s] range [1e-3, 50]
+    theta_y_bound_m_s: 2.5
+    # Saturation v_max of eq. (27): |alpha_y| <= alpha_sat Delta.
+    # range [1e-3, 100]
+    alpha_sat: 1.0
+    # Bound on |s| = |theta_y_hat / Ur| in eq. (26), so its root stays real.
+    # range [0.01, 0.999]
+    s_max: 0.99
+    # sigma of eq. (28), added to Ur below it so eq. (26) stays finite. [m/s]
+    # range [1e-6, 1]
+    epsilon_m_s: 0.001
+    # Lower limit of the surge reference u_rd, eq. (37) (the vessel's speed
+    # range). [m/s] range [0, 100]
+    u_rd_min_m_s: 0.0
+    # Upper limit of u_rd; while a limit binds, theta_x_hat is frozen
+    # (anti-windup). [m/s] range [0.01, 100]
     u_rd_max_m_s: 20.0
-    max_relative_speed_m_s: 30.0  # faster ur/vr readings are dropped as faults
-    max_position_m: 1000000.0     # positions farther from the NED origin are dropped as faults
-    max_step_s: 5.0               # longest dt the observers integrate over (s)
-    reset_after_s: 5.0            # a longer gap between guidance steps re-initialises the observers
-                                  # (particle clock runs on, current estimate kept); <= max_step_s.
-                                  # A stamp this far ahead when less passed on the node clock is dropped.
-    input_timeout_s: 1.0          # older heading/velocity/position stop the references;
-                                  # a position stamp this far back means the source restarted
+
+    # --- Input checks and timing ---
+    # Faster ur or vr readings are dropped as sensor faults. [m/s]
+    # range [0.1, 100]
+    max_relative_speed_m_s: 30.0
+    # Positions (and waypoints) farther than this from the NED origin are faults.
+    # [m] range [1, 1e8]
+    max_position_m: 1000000.0
+    # Longest dt the observers integrate over. [s] range [1e-3, 60]
+    max_step_s: 5.0
+    # A longer gap between steps re-initialises the observers (current kept); also
+    # the stamp-glitch threshold; <= max_step_s. [s] range [1e-3, 60]
+    reset_after_s: 5.0
+    # Older heading, velocity or position stop the references; a stamp this far
+    # back means the source restarted. [s] range [1e-3, 3600]
+    input_timeout_s: 1.0
+
+    # --- Lifecycle ---
+    # Configure and activate at start; false: wait unconfigured for lifecycle
+    # change_state. (start-up only)
+    autostart: true
+
+    # --- ROS ---
+    # Node time from /clock (rosgraph_msgs/Clock) instead of the wall clock.
     use_sim_time: false

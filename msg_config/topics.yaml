@@ -34,8 +34,16 @@ guidance_node:
     guidance/current/direction:   {type: std_msgs/msg/Float64, qos: reliable_transient_local, note: "beta_c_hat rad, direction the current flows toward"}
     guidance/current/velocity:    {type: geometry_msgs/msg/Vector3Stamped, qos: reliable_transient_local, note: "x = Vx_hat North, y = Vy_hat East"}
     guidance/tracking_error:      {type: geometry_msgs/msg/Vector3Stamped, qos: reliable, note: "x = xe, y = ye, m"}
-    /diagnostics:                 {type: diagnostic_msgs/msg/DiagnosticArray, qos: reliable, note: 1 Hz}
-    /rosout:                      {type: rcl_interfaces/msg/Log}
+    /diagnostics:                 {type: diagnostic_msgs/msg/DiagnosticArray, qos: reliable, note: "1 Hz; says the lifecycle state"}
+    ~/transition_event:           {type: lifecycle_msgs/msg/TransitionEvent, qos: reliable, note: "every lifecycle transition"}
+    /parameter_events:            {type: rcl_interfaces/msg/ParameterEvent, qos: reliable}
+    /rosout:                      {type: rcl_interfaces/msg/Log, qos: reliable, note: "logger <namespace>.<node>, e.g. vessel.los_guidance"}
+  services:                       # under the node's name, lifecycle_msgs/srv/*; plus the rcl_interfaces parameter services
+    ~/change_state:               ChangeState
+    ~/get_state:                  GetState
+    ~/get_available_states:       GetAvailableStates
+    ~/get_available_transitions:  GetAvailableTransitions
+    ~/get_transition_graph:       GetAvailableTransitions
   stamps: "outputs carry the stamp of the position message they answer"
 vessel_sim_node:
   subscribes:
@@ -47,4 +55,6 @@ vessel_sim_node:
     nav/relative_velocity: {type: geometry_msgs/msg/TwistStamped, qos: reliable}
     sim/current_truth:     {type: geometry_msgs/msg/Vector3Stamped, qos: reliable_transient_local}
     /clock:                {type: rosgraph_msgs/msg/Clock, qos: reliable, note: "when time_scale != 1 or publish_clock"}
+    /parameter_events:     {type: rcl_interfaces/msg/ParameterEvent, qos: reliable}
+    /rosout:               {type: rcl_interfaces/msg/Log, qos: reliable, note: "logger <namespace>.<node>"}
   stamps: simulated time, starting at 0

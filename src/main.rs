@@ -5,13 +5,15 @@ use std::path::PathBuf;
 use adaptive_los::adaptive_los_core::LawKind;
 use adaptive_los::analysis::compare;
 use adaptive_los::analysis::montecarlo::{self, McConfig, McRanges};
+use adaptive_los::node::guidance::GuidanceConfig;
+use adaptive_los::node::vessel_sim::SimConfig;
 use adaptive_los::report::plot::{self, FigureRecorder};
 use adaptive_los::report::tables::markdown_table;
 use adaptive_los::report::{
     write_comparison, write_mc_runs, write_mc_summary, write_summary, TrajectoryWriter,
 };
 use adaptive_los::shell::demo::{final_table, run_demo, DemoOptions};
-use adaptive_los::shell::{guidance_main, sim_main, NodeError, DEFAULT_LOG_FILTER};
+use adaptive_los::shell::{cli, exit_with, guidance_main, sim_main, NodeError};
 use adaptive_los::sim::{self, Scenario, SummaryBuilder, VesselKind};
 use anyhow::{bail, Context, Result};
 use clap::builder::{PossibleValuesParser, TypedValueParser};
@@ -54,18 +56,25 @@ enum Command {
         log_dir: Option<PathBuf>,
     },
     /// Run the guidance node (same as the `guidance_node` binary).
-    #[command(hide = true)]
+    #[command(hide = true, disable_help_flag = true, disable_version_flag = true)]
     GuidanceNode {
         /// ROS arguments (`--ros-args ...`).
         #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
         args: Vec<String>,
     },
     /// Run the simulated-vessel node (same as the `vessel_sim_node` binary).
-    #[command(hide = true)]
+    #[command(hide = true, disable_help_flag = true, disable_version_flag = true)]
     VesselSimNode {
         /// ROS arguments (`--ros-args ...`).
         #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
         args: Vec<String>,
+    },
+    /// Print a node's parameter file with every default, generated from
+    /// the node's parameter table (msg_config/*_node.yaml are these).
+    ParamsFile {
+        /// Which node.
+        #[arg(value_enum)]
+        node: NodeKind,
     },
     /// Run one closed-loop simulation offline (no ROS) and write its files.
     Simulate {
@@ -127,6 +136,15 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+}
+
+/// The two nodes.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum NodeKind {
+    /// guidance_node (los_guidance).
+    Guidance,
+    /// vessel_sim_node (vessel_sim).
+    VesselSim,
 }
 
 /// Scenario options; each overrides the scenario file (default: Section VI).
@@ -382,20 +400,13 @@ fn monte_carlo(
     Ok(())
 }
 
-/// Runs a node in this process, with the node's own exit codes.
-fn node_main(
-    name: &str,
-    args: &[String],
-    run: fn(Vec<String>) -> Result<(), NodeError>,
-) -> Result<()> {
+/// Runs a node in this process, with the node's own exit codes (and its
+/// own console logger).
+fn node_main(name: &str, args: &[String], run: fn(Vec<String>) -> Result<(), NodeError>) -> ! {
     let argv = std::iter::once(name.to_string())
         .chain(args.iter().cloned())
         .collect();
-    if let Err(e) = run(argv) {
-        eprintln!("{name}: {e}");
-        std::process::exit(e.exit_code());
-    }
-    Ok(())
+    exit_with(name, run(argv))
 }
 
 fn demo(duration_s: f64, time_scale: f64, log_dir: Option<PathBuf>) -> Result<()> {
@@ -424,17 +435,31 @@ fn demo(duration_s: f64, time_scale: f64, log_dir: Option<PathBuf>) -> Result<()
 }
 
 fn main() -> Result<()> {
-    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or(DEFAULT_LOG_FILTER))
-        .init();
     let cli = Cli::parse();
+    match &cli.command {
+        Command::GuidanceNode { args } => node_main("guidance_node", args, guidance_main),
+        Command::VesselSimNode { args } => node_main("vessel_sim_node", args, sim_main),
+        _ => {}
+    }
+    // The nodes' console (RUST_LOG, the harmless upstream lines demoted).
+    cli::init_logging(&cli::LogLevels::default());
     match &cli.command {
         Command::Demo {
             duration,
             time_scale,
             log_dir,
         } => demo(*duration, *time_scale, log_dir.clone()),
-        Command::GuidanceNode { args } => node_main("guidance_node", args, guidance_main),
-        Command::VesselSimNode { args } => node_main("vessel_sim_node", args, sim_main),
+        Command::GuidanceNode { .. } | Command::VesselSimNode { .. } => Ok(()),
+        Command::ParamsFile { node } => {
+            print!(
+                "{}",
+                match node {
+                    NodeKind::Guidance => GuidanceConfig::params_file(),
+                    NodeKind::VesselSim => SimConfig::params_file(),
+                }
+            );
+            Ok(())
+        }
         Command::Simulate { scenario, law, out } => simulate(scenario, *law, out),
         Command::Compare { scenario, out } => compare_laws(scenario, out),
         Command::Montecarlo {

@@ -5,6 +5,7 @@
 use adaptive_los::node::guidance::{GuidanceConfig, GuidanceNode, Input, NoStep, RelativeVelocity};
 use adaptive_los::node::vessel_sim::{SimConfig, SimNode};
 use adaptive_los::node::Level;
+use adaptive_los::param::ParamTable;
 use adaptive_los::ros::{ParamValue, RosArgs};
 use adaptive_los_core::PointNed;
 
@@ -18,38 +19,62 @@ fn args_with_file(file: &str, node: &str) -> RosArgs {
     .expect("parameter file parses")
 }
 
-#[test]
-fn guidance_parameter_file_equals_the_built_in_defaults() {
-    let args = args_with_file("guidance_node.yaml", "los_guidance");
-    let mut c = GuidanceConfig::default();
+/// A committed parameter file is what the node's table generates, and
+/// reading it gives the built-in defaults.
+fn check_params_file<C: ParamTable + std::fmt::Debug + PartialEq>(
+    file: &str,
+    node: &str,
+    generated: String,
+    regenerate: &str,
+) {
+    let path = format!("{}/msg_config/{file}", env!("CARGO_MANIFEST_DIR"));
+    let committed = std::fs::read_to_string(&path).unwrap();
+    assert!(
+        committed == generated,
+        "msg_config/{file} is not what the parameter table generates: run `cargo run -- params-file {regenerate} > msg_config/{file}`"
+    );
+    let args = args_with_file(file, node);
+    let mut c = C::default();
     let mut seen = 0;
     for (name, value) in args.effective_params() {
-        if name != "use_sim_time" {
-            c.assign(&name, &value).unwrap();
-            seen += 1;
+        if name == "use_sim_time" {
+            assert_eq!(value, ParamValue::Bool(false));
+            continue;
         }
-    }
-    assert_eq!(seen, GuidanceConfig::default().declarations().len());
-    assert_eq!(c, GuidanceConfig::default());
-}
-
-#[test]
-fn sim_parameter_file_equals_the_built_in_defaults() {
-    let args = args_with_file("vessel_sim_node.yaml", "vessel_sim");
-    let mut c = SimConfig::default();
-    let mut seen = 0;
-    for (name, value) in args.effective_params() {
         c.assign(&name, &value).unwrap();
         seen += 1;
     }
-    assert_eq!(seen, SimConfig::default().declarations().len());
-    assert_eq!(c, SimConfig::default());
+    assert_eq!(seen, C::specs().len());
+    assert_eq!(c, C::default());
+}
+
+#[test]
+fn guidance_parameter_file_is_the_table_and_the_defaults() {
+    check_params_file::<GuidanceConfig>(
+        "guidance_node.yaml",
+        "los_guidance",
+        GuidanceConfig::params_file(),
+        "guidance",
+    );
+}
+
+#[test]
+fn sim_parameter_file_is_the_table_and_the_defaults() {
+    check_params_file::<SimConfig>(
+        "vessel_sim_node.yaml",
+        "vessel_sim",
+        SimConfig::params_file(),
+        "vessel-sim",
+    );
 }
 
 #[test]
 fn invalid_sets_are_rejected_with_a_reason_and_the_old_value_kept() {
     let mut node = GuidanceNode::new(GuidanceConfig::default()).unwrap();
+    // Out of its own range, and inside it but not Hurwitz with kx = 0.5, eq. (41).
     let err = node.set_param("k4", &ParamValue::Double(-1.0)).unwrap_err();
+    assert_eq!(err.to_string(), "k4 = -1.0 must lie in [1e-6, 1e6] 1/s^2");
+    let err = node.set_param("k3", &ParamValue::Double(-0.6)).unwrap_err();
     assert!(err.to_string().contains("Hurwitz"), "{err}");
     let err = node
         .set_param("lookahead_m", &ParamValue::Double(-5.0))

@@ -1,6 +1,6 @@
-//! Bad configuration fails at start-up: each node binary, given an invalid
-//! parameter value or file, prints one line naming the problem on stderr
-//! and exits with code 2, before any DDS entity exists.
+//! What a node binary does before DDS: `--help` and `--version` print and
+//! exit 0, an unknown argument or a bad configuration prints one line
+//! naming the problem on stderr and exits 2, all before any socket exists.
 //!
 //! These runs should never reach DDS, but a case that were accidentally
 //! valid would start a node; so they too run only inside the private
@@ -87,9 +87,9 @@ fn guidance_node_rejects_bad_configuration_with_one_line_and_exit_code_2() {
     g(&["-p", "kx:=fast"], &["kx", "double"]);
     g(&["-p", "waypoints:=[0.0,0.0,0.0,0.0]"], &["coincide"]);
     g(&["-p", "waypoints:=[0.0,0.0]"], &["at least 2 waypoints"]);
-    g(&["-p", "k4:=-1.0"], &["Hurwitz"]);
+    g(&["-p", "k4:=-1.0"], &["k4", "[1e-6, 1e6]"]);
     g(&["-p", "k3:=-0.6"], &["Hurwitz"]);
-    g(&["-p", "lookahead_m:=-5.0"], &["lookahead_m", "> 0"]);
+    g(&["-p", "lookahead_m:=-5.0"], &["lookahead_m", "[0.1, 1e4]"]);
     g(&["-p", "input_timeout_s:=0.0"], &["input_timeout_s"]);
     g(
         &["-p", "reset_after_s:=10.0"],
@@ -105,7 +105,7 @@ fn guidance_node_rejects_bad_configuration_with_one_line_and_exit_code_2() {
     );
     let f = params_file("/**:\n  ros__parameters:\n    kx: [1\n");
     g(&["--params-file", f.path().to_str().unwrap()], &["YAML"]);
-    let f = params_file("/**:\n  ros__parameters:\n    k4: -2.0\n");
+    let f = params_file("/**:\n  ros__parameters:\n    k3: -2.0\n");
     g(&["--params-file", f.path().to_str().unwrap()], &["Hurwitz"]);
     g(
         &["--params-file", "/nonexistent/guidance.yaml"],
@@ -140,4 +140,121 @@ fn vessel_sim_node_rejects_bad_configuration_with_one_line_and_exit_code_2() {
         &["--params-file", f.path().to_str().unwrap()],
         &["time_scale"],
     );
+}
+
+const GUIDANCE: &str = env!("CARGO_BIN_EXE_guidance_node");
+const SIM: &str = env!("CARGO_BIN_EXE_vessel_sim_node");
+
+/// `--help` names every ROS argument form, topic (with its type) and
+/// parameter (with its default and range), prints nothing on stderr, and
+/// exits 0 at once; `-h` is the same text.
+#[test]
+fn help_lists_ros_arguments_topics_and_parameters_and_exits_0() {
+    use adaptive_los::node::guidance::GuidanceConfig;
+    use adaptive_los::node::vessel_sim::SimConfig;
+    use adaptive_los::param::ParamTable;
+    use adaptive_los::shell::topics;
+    if !inside_private_net() {
+        return;
+    }
+    fn check<C: ParamTable>(exe: &str, topics: &[topics::TopicSpec]) {
+        let t0 = Instant::now();
+        let (code, stderr, help) = run(exe, &["--help"]);
+        assert_eq!((code, stderr.len()), (0, 0), "{exe}: {stderr:?}");
+        assert!(t0.elapsed() < Duration::from_secs(5));
+        assert_eq!(run(exe, &["-h"]).2, help);
+        for needle in [
+            "Usage:",
+            "--ros-args",
+            "--params-file",
+            "-r, --remap",
+            "__ns:=",
+            "--log-level",
+            "ROS_DOMAIN_ID",
+        ] {
+            assert!(
+                help.contains(needle),
+                "{exe} --help lacks {needle:?}:\n{help}"
+            );
+        }
+        for t in topics {
+            let line = help
+                .lines()
+                .find(|l| l.contains(t.name) && l.contains(t.type_name));
+            assert!(
+                line.is_some(),
+                "{exe} --help lacks topic {} {}",
+                t.name,
+                t.type_name
+            );
+        }
+        let defaults = C::default();
+        for p in C::specs() {
+            let head = format!("  {} (", p.name);
+            let line = help.lines().find(|l| l.starts_with(&head));
+            let line = line.unwrap_or_else(|| panic!("{exe} --help lacks parameter {}", p.name));
+            assert!(
+                line.contains(&format!("default {}", p.get(&defaults))),
+                "{line}"
+            );
+            if p.range != adaptive_los::param::Range::None {
+                assert!(line.contains(&p.range.text()), "{line}");
+            }
+        }
+    }
+    check::<GuidanceConfig>(GUIDANCE, topics::GUIDANCE);
+    check::<SimConfig>(SIM, topics::VESSEL_SIM);
+    // The hidden subcommand of the main binary is the same node.
+    let (code, _, help) = run(
+        env!("CARGO_BIN_EXE_adaptive_los"),
+        &["guidance-node", "--help"],
+    );
+    assert_eq!(code, 0);
+    assert_eq!(help, run(GUIDANCE, &["--help"]).2);
+}
+
+#[test]
+fn version_is_one_line_and_unknown_arguments_exit_2() {
+    if !inside_private_net() {
+        return;
+    }
+    let version = env!("CARGO_PKG_VERSION");
+    for (exe, prog) in [(GUIDANCE, "guidance_node"), (SIM, "vessel_sim_node")] {
+        for flag in ["--version", "-V"] {
+            let (code, stderr, out) = run(exe, &[flag]);
+            assert_eq!((code, stderr.len()), (0, 0), "{stderr:?}");
+            assert_eq!(out, format!("{prog} {version}\n"));
+        }
+        expect_one_line_and_code_2(exe, prog, &["--verbose"], &["--verbose", "--ros-args"]);
+        expect_one_line_and_code_2(exe, prog, &["boat7"], &["boat7"]);
+        // A ROS argument outside --ros-args is not one.
+        expect_one_line_and_code_2(exe, prog, &["-p", "kx:=1.0"], &["-p"]);
+        expect_one_line_and_code_2(exe, prog, &["--ros-args", "--log-level", "loud"], &["loud"]);
+    }
+}
+
+/// Sockets this process holds (its descriptors that are sockets).
+fn open_sockets() -> usize {
+    std::fs::read_dir("/proc/self/fd")
+        .unwrap()
+        .filter_map(|e| std::fs::read_link(e.ok()?.path()).ok())
+        .filter(|l| l.to_string_lossy().starts_with("socket:"))
+        .count()
+}
+
+/// In this process, so a DDS participant could not hide in a child: the
+/// node mains return from `--help` and `--version` having opened no
+/// socket.
+#[test]
+fn help_and_version_open_no_socket() {
+    use adaptive_los::shell::{guidance_main, sim_main};
+    if !inside_private_net() {
+        return;
+    }
+    let before = open_sockets();
+    for flag in ["--version", "--help"] {
+        guidance_main(["guidance_node".to_string(), flag.to_string()]).unwrap();
+        sim_main(["vessel_sim_node".to_string(), flag.to_string()]).unwrap();
+    }
+    assert_eq!(open_sockets(), before);
 }

@@ -1,13 +1,8 @@
 //! `guidance_node` (node `los_guidance`): adaptive LOS guidance with ocean
-//! current estimation over ROS 2. See the README for topics and parameters.
+//! current estimation over ROS 2, a managed (lifecycle) node. `--help`
+//! lists its topics and parameters.
 
 fn main() {
-    env_logger::Builder::from_env(
-        env_logger::Env::default().default_filter_or(adaptive_los::shell::DEFAULT_LOG_FILTER),
-    )
-    .init();
-    if let Err(e) = adaptive_los::shell::guidance_main(std::env::args()) {
-        eprintln!("guidance_node: {e}");
-        std::process::exit(e.exit_code());
-    }
+    use adaptive_los::shell::{exit_with, guidance_main};
+    exit_with("guidance_node", guidance_main(std::env::args()))
 }

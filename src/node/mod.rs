@@ -29,4 +29,8 @@ pub struct Report {
     pub message: String,
     /// Key/value pairs.
     pub values: Vec<(String, String)>,
+    /// Nothing is wrong but inputs that never arrived yet: the normal
+    /// state of a node that starts before its sensors (logged at INFO,
+    /// not as a warning).
+    pub only_waiting: bool,
 }

@@ -1,10 +1,16 @@
 //! Parameters as the nodes see them, without any middleware: the value
-//! type ([`ParamValue`], `rcl_interfaces/msg/ParameterValue`) and the error
-//! of a parameter that cannot be taken ([`ParamError`]). Both the node
-//! logic and the ROS plumbing use this module; it uses neither.
+//! type ([`ParamValue`], `rcl_interfaces/msg/ParameterValue`), the table
+//! that describes a node's parameters ([`ParamTable`], [`ParamSpec`]) and
+//! the error of a parameter that cannot be taken ([`ParamError`]). Both the
+//! node logic and the ROS plumbing use this module; it uses neither.
 
+mod spec;
 mod value;
 
+pub use spec::{
+    render_help, render_params_file, wrap_text, Descriptor, ParamSpec, ParamTable, Range, Slot,
+    USE_SIM_TIME_DESCRIPTION,
+};
 pub use value::{ParamValue, ParamValueError};
 
 /// Why a parameter (at start-up, from a file, or set at run time) is not
@@ -12,7 +18,7 @@ pub use value::{ParamValue, ParamValueError};
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ParamError {
     /// No parameter of this name.
-    #[error("unknown parameter {0}")]
+    #[error("parameter '{0}' cannot be set because it was not declared")]
     Unknown(String),
     /// The value has the wrong type; `expected` says what it must be.
     #[error("{name} must be {expected}")]

@@ -26,22 +26,26 @@
 //! undeclared names are ignored (listed in [`RosNode::unused_overrides`])
 //! unless undeclared parameters are allowed. `use_sim_time` is built in.
 //!
-//! The validator runs on every initial value and on every remote set
+//! The validator runs on every initial value and on every value of a set
 //! (`ros2 param set`, `rclpy` `set_parameters`); its `Err(reason)` is sent
-//! back as `successful=False, reason`. Remote sets cannot change a
-//! parameter's type (`ros2-client` rule), so setting a double parameter
-//! to `5` (an integer) is rejected: use `5.0`.
+//! back as `successful=False, reason`. `on_set` then gets the whole batch
+//! (one parameter for `set_parameters`, all of them for
+//! `set_parameters_atomically`) and may refuse it as a whole. Remote sets
+//! cannot change a parameter's type (as in `rcl`), so setting a double
+//! parameter to `5` (an integer) is rejected: use `5.0`. The services are
+//! ours ([`super::param_server`]), not `ros2-client`'s.
 
 use ros2_client::{Context, NodeName, NodeOptions};
 
 use super::args::RosArgs;
 use super::context::context_from_env;
 use super::error::RosError;
-use super::node::{RosNode, USE_SIM_TIME};
-use crate::param::{ParamError, ParamValue};
+use super::node::RosNode;
+use super::param_server::{ParamCallback, ParamStore, USE_SIM_TIME};
+use crate::param::{Descriptor, ParamError, ParamValue};
 
-/// A parameter validator or set action: `Err(reason)` rejects the value.
-pub type ParamCallback = Box<dyn Fn(&str, &ParamValue) -> Result<(), ParamError> + Send + Sync>;
+/// A check of one value: `Err(reason)` rejects it.
+pub type ParamCheck = Box<dyn Fn(&str, &ParamValue) -> Result<(), ParamError> + Send + Sync>;
 
 /// Initial `(name, value)` pairs and the names of unused overrides.
 type InitialParams = (Vec<(String, ParamValue)>, Vec<String>);
@@ -49,8 +53,8 @@ type InitialParams = (Vec<(String, ParamValue)>, Vec<String>);
 /// Builder for a [`RosNode`].
 pub struct NodeBuilder {
     args: RosArgs,
-    declared: Vec<(String, ParamValue)>,
-    validator: Option<ParamCallback>,
+    declared: Vec<(String, ParamValue, Descriptor)>,
+    validator: Option<ParamCheck>,
     on_set: Option<ParamCallback>,
     allow_undeclared: bool,
     enable_rosout: Option<bool>,
@@ -74,18 +78,28 @@ impl NodeBuilder {
     }
 
     /// Declare a parameter with its default value.
-    pub fn declare(mut self, name: &str, default: impl Into<ParamValue>) -> NodeBuilder {
+    pub fn declare(self, name: &str, default: impl Into<ParamValue>) -> NodeBuilder {
+        self.declare_with(name, default, Descriptor::default())
+    }
+
+    /// Declare a parameter with its default value and what
+    /// `describe_parameters` tells of it.
+    pub fn declare_with(
+        mut self,
+        name: &str,
+        default: impl Into<ParamValue>,
+        descriptor: Descriptor,
+    ) -> NodeBuilder {
         let default = default.into();
-        match self.declared.iter_mut().find(|(n, _)| n == name) {
-            Some(slot) => slot.1 = default,
-            None => self.declared.push((name.to_string(), default)),
+        match self.declared.iter_mut().find(|(n, _, _)| n == name) {
+            Some(slot) => *slot = (name.to_string(), default, descriptor),
+            None => self.declared.push((name.to_string(), default, descriptor)),
         }
         self
     }
 
-    /// Validate parameter values (initial and remotely set ones).
-    /// `use_sim_time` is checked by `ros2-client` itself (must be a bool) and
-    /// never reaches the validator.
+    /// Validate each value (initial and set ones). `use_sim_time` is
+    /// checked by the store itself (must be a bool) and never reaches it.
     pub fn validator(
         mut self,
         f: impl Fn(&str, &ParamValue) -> Result<(), ParamError> + Send + Sync + 'static,
@@ -94,19 +108,19 @@ impl NodeBuilder {
         self
     }
 
-    /// Called with each accepted value before it is stored, including the
-    /// initial values at creation. An `Err` here also rejects the set, but
-    /// prefer the validator for that.
+    /// Called with each set (after the validator passed every value), as
+    /// one batch to take whole or refuse; not called for the initial
+    /// values, which the caller read from the same arguments.
     pub fn on_set(
         mut self,
-        f: impl Fn(&str, &ParamValue) -> Result<(), ParamError> + Send + Sync + 'static,
+        f: impl Fn(&[(String, ParamValue)]) -> Result<(), ParamError> + Send + Sync + 'static,
     ) -> NodeBuilder {
         self.on_set = Some(Box::new(f));
         self
     }
 
-    /// Allow parameters that were not declared (from overrides or remote
-    /// sets); they may then also change type. Default `false`.
+    /// Allow parameters that were not declared (from overrides); they are
+    /// declared with the override's value. Default `false`.
     pub fn allow_undeclared(mut self, allow: bool) -> NodeBuilder {
         self.allow_undeclared = allow;
         self
@@ -120,7 +134,7 @@ impl NodeBuilder {
     }
 
     /// Offer the standard parameter services (default on). They are served
-    /// by the spinner, so start one ([`RosNode::spawn_background_tokio`]).
+    /// by the node's background task ([`RosNode::spawn_background_tokio`]).
     pub fn parameter_services(mut self, enable: bool) -> NodeBuilder {
         self.parameter_services = enable;
         self
@@ -136,7 +150,11 @@ impl NodeBuilder {
     /// The initial parameter values (defaults with overrides applied) and
     /// the names of ignored overrides.
     fn initial_params(&self) -> Result<InitialParams, RosError> {
-        let mut params = self.declared.clone();
+        let mut params: Vec<(String, ParamValue)> = self
+            .declared
+            .iter()
+            .map(|(n, v, _)| (n.clone(), v.clone()))
+            .collect();
         let mut unused = Vec::new();
         for (name, value) in self.args.effective_params() {
             if name == USE_SIM_TIME && value.as_bool().is_none() {
@@ -193,23 +211,10 @@ impl NodeBuilder {
             .unwrap_or(false);
 
         let enable_rosout = self.enable_rosout.or(self.args.rosout_logs).unwrap_or(true);
-        let mut options = NodeOptions::new()
+        // Our own parameter services replace ros2-client's.
+        let options = NodeOptions::new()
             .enable_rosout(enable_rosout)
-            .start_parameter_services(self.parameter_services)
-            .allow_undeclared_parameters(self.allow_undeclared);
-        for (name, value) in &params {
-            options = options.declare_parameter(name, value.clone().into());
-        }
-        if let Some(validate) = self.validator {
-            options = options.parameter_validator(Box::new(move |name, value| {
-                validate(name, &ParamValue::from(value)).map_err(|e| e.to_string())
-            }));
-        }
-        if let Some(action) = self.on_set {
-            options = options.parameter_set_action(Box::new(move |name, value| {
-                action(name, &ParamValue::from(value)).map_err(|e| e.to_string())
-            }));
-        }
+            .start_parameter_services(false);
 
         let context = match self.context {
             Some(c) => c,
@@ -221,23 +226,58 @@ impl NodeBuilder {
                 reason: e.to_string(),
             }
         })?;
-        let node = context.new_node(node_name, options).map_err(|e| match e {
-            ros2_client::NodeCreateError::BadParameter(reason) => RosError::Node {
+        let node = context
+            .new_node(node_name, options)
+            .map_err(|e| RosError::Node {
                 node: fqn.clone(),
-                reason: format!("parameter rejected: {reason}"),
-            },
-            other => RosError::Node {
-                node: fqn.clone(),
-                reason: other.to_string(),
-            },
-        })?;
+                reason: e.to_string(),
+            })?;
 
-        let mut ros_node = RosNode::new(node, context, self.args, use_sim_time, unused);
+        let descriptors: std::collections::BTreeMap<String, Descriptor> =
+            self.declared.into_iter().map(|(n, _, d)| (n, d)).collect();
+        let declared = params
+            .into_iter()
+            .filter(|(n, _)| n != USE_SIM_TIME)
+            .map(|(n, v)| {
+                let d = descriptors.get(&n).cloned().unwrap_or_default();
+                (n, v, d)
+            })
+            .collect();
+        let callback = combine(self.validator, self.on_set);
+        let store = ParamStore::new(declared, use_sim_time, callback);
+        let mut ros_node = RosNode::new(
+            node,
+            context,
+            self.args,
+            use_sim_time,
+            unused,
+            store,
+            self.parameter_services,
+        )?;
         if use_sim_time {
             ros_node.subscribe_clock_at_start()?;
         }
         Ok(ros_node)
     }
+}
+
+/// The store's set callback: every value through the validator, then the
+/// batch through `on_set`.
+fn combine(validator: Option<ParamCheck>, on_set: Option<ParamCallback>) -> Option<ParamCallback> {
+    if validator.is_none() && on_set.is_none() {
+        return None;
+    }
+    Some(Box::new(move |changes: &[(String, ParamValue)]| {
+        if let Some(v) = &validator {
+            for (name, value) in changes {
+                v(name, value)?;
+            }
+        }
+        match &on_set {
+            Some(f) => f(changes),
+            None => Ok(()),
+        }
+    }))
 }
 
 #[cfg(test)]

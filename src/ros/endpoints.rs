@@ -1,7 +1,9 @@
 //! Publishers and subscriptions on resolved, absolute topic names, with
 //! the writer history bounded.
 
-use ros2_client::{Context, Name, Node, Publisher, Subscription};
+use ros2_client::{
+    Context, Name, Node, Publisher, Server, ServiceMapping, ServiceTypeName, Subscription,
+};
 
 use super::error::RosError;
 use super::msg::RosMessage;
@@ -78,4 +80,38 @@ pub fn create_publisher<M: RosMessage>(
         .map_err(|e| create_error(e.into()))?;
     node.create_publisher::<M>(&t, Some(qos))
         .map_err(create_error)
+}
+
+/// A server of `package/srv/type_name` named `service` under the node
+/// `fqn` (`/vessel/los_guidance/get_state`), with the request/reply mapping
+/// rclpy and rclcpp use on Fast DDS.
+///
+/// # Errors
+/// The name is invalid or the entities cannot be created.
+pub fn create_server<Req, Resp>(
+    node: &mut Node,
+    fqn: &str,
+    service: &str,
+    package: &str,
+    type_name: &str,
+) -> Result<Server<Req, Resp>, RosError>
+where
+    Req: ros2_client::Message + Clone + 'static,
+    Resp: ros2_client::Message + 'static,
+{
+    let name = Name::new(fqn, service).map_err(|e| RosError::Node {
+        node: fqn.to_string(),
+        reason: format!("service name {service}: {e}"),
+    })?;
+    node.create_server(
+        ServiceMapping::Enhanced,
+        &name,
+        &ServiceTypeName::new(package, type_name),
+        qos::service(),
+        qos::service(),
+    )
+    .map_err(|source| RosError::Create {
+        what: format!("service {fqn}/{service}"),
+        source,
+    })
 }

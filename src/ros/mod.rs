@@ -35,23 +35,27 @@ pub mod clock;
 pub mod context;
 pub mod endpoints;
 pub mod error;
+pub mod lifecycle;
 pub mod msg;
 pub mod names;
 pub mod node;
 pub mod param;
+pub mod param_server;
 pub mod params_file;
 pub mod qos;
 pub mod shutdown;
 
 pub use crate::param::ParamError;
 pub use args::{ArgsError, ParamOverride, ParamSource, Remap, RosArgs};
-pub use builder::{NodeBuilder, ParamCallback};
+pub use builder::{NodeBuilder, ParamCheck};
 pub use clock::{ClockMode, NodeClock, SimClock};
 pub use context::{context_from_env, create_context, ContextConfig, ContextError, DiscoveryRange};
 pub use error::RosError;
 pub use msg::RosMessage;
-pub use node::{RosNode, USE_SIM_TIME};
+pub use node::RosNode;
 pub use param::{ParamValue, ParamValueError};
+pub use param_server::USE_SIM_TIME;
+pub use param_server::{ParamCallback, ParamStore, Parameters, SetBy};
 pub use params_file::{ParamsFile, ParamsFileError};
 pub use shutdown::{
     run_until_shutdown, wait_for_shutdown_signal, Finished, ShutdownSignal, ShutdownSignals,

@@ -38,6 +38,11 @@ macro_rules! ros_message {
     };
 }
 
+impl RosMessage for ros2_client::parameters::raw::ParameterEvent {
+    const PACKAGE: &'static str = "rcl_interfaces";
+    const NAME: &'static str = "ParameterEvent";
+}
+
 impl RosMessage for Time {
     const PACKAGE: &'static str = "builtin_interfaces";
     const NAME: &'static str = "Time";
@@ -310,6 +315,108 @@ pub struct Clock {
     pub clock: Time,
 }
 ros_message!(Clock, "rosgraph_msgs", "Clock");
+
+// ---------------------------------------------------------- lifecycle_msgs
+
+/// `lifecycle_msgs/msg/State`.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct LifecycleState {
+    /// `PRIMARY_STATE_*` or `TRANSITION_STATE_*`.
+    pub id: u8,
+    /// Lower-case name (`inactive`).
+    pub label: String,
+}
+ros_message!(LifecycleState, "lifecycle_msgs", "State");
+
+/// `lifecycle_msgs/msg/Transition`.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct LifecycleTransition {
+    /// `TRANSITION_*`.
+    pub id: u8,
+    /// Name (`configure`); when not empty, `change_state` looks it up by it.
+    pub label: String,
+}
+ros_message!(LifecycleTransition, "lifecycle_msgs", "Transition");
+
+/// `lifecycle_msgs/msg/TransitionDescription`.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct TransitionDescription {
+    /// The transition.
+    pub transition: LifecycleTransition,
+    /// Where it starts.
+    pub start_state: LifecycleState,
+    /// Where it leads.
+    pub goal_state: LifecycleState,
+}
+ros_message!(
+    TransitionDescription,
+    "lifecycle_msgs",
+    "TransitionDescription"
+);
+
+/// `lifecycle_msgs/msg/TransitionEvent`.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct TransitionEvent {
+    /// Node time of the transition, ns.
+    pub timestamp: u64,
+    /// The transition.
+    pub transition: LifecycleTransition,
+    /// State before.
+    pub start_state: LifecycleState,
+    /// State after.
+    pub goal_state: LifecycleState,
+}
+ros_message!(TransitionEvent, "lifecycle_msgs", "TransitionEvent");
+
+/// The request of a service without fields: IDL needs one member, and
+/// rosidl adds `uint8 structure_needs_at_least_one_member`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct EmptyRequest {
+    /// Always 0.
+    pub structure_needs_at_least_one_member: u8,
+}
+impl ros2_client::Message for EmptyRequest {}
+
+/// `lifecycle_msgs/srv/ChangeState` request.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct ChangeStateRequest {
+    /// By id, or by label when the label is not empty.
+    pub transition: LifecycleTransition,
+}
+impl ros2_client::Message for ChangeStateRequest {}
+
+/// `lifecycle_msgs/srv/ChangeState` response.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct ChangeStateResponse {
+    /// The transition ran and its callback succeeded.
+    pub success: bool,
+}
+impl ros2_client::Message for ChangeStateResponse {}
+
+/// `lifecycle_msgs/srv/GetState` response.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct GetStateResponse {
+    /// The state now.
+    pub current_state: LifecycleState,
+}
+impl ros2_client::Message for GetStateResponse {}
+
+/// `lifecycle_msgs/srv/GetAvailableStates` response.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct GetAvailableStatesResponse {
+    /// Every state of the machine.
+    pub available_states: Vec<LifecycleState>,
+}
+impl ros2_client::Message for GetAvailableStatesResponse {}
+
+/// `lifecycle_msgs/srv/GetAvailableTransitions` response (also of
+/// `get_transition_graph`).
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct GetAvailableTransitionsResponse {
+    /// The transitions.
+    pub available_transitions: Vec<TransitionDescription>,
+}
+impl ros2_client::Message for GetAvailableTransitionsResponse {}
 
 #[cfg(test)]
 mod tests {

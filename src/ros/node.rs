@@ -11,11 +11,11 @@ use super::clock::{run_clock_feed, NodeClock};
 use super::endpoints::{create_publisher, create_subscription};
 use super::error::RosError;
 use super::msg::{Clock, RosMessage, Time};
+use super::param_server::{ParamServices, ParamStore, Parameters, SetBy};
 use super::qos::{self, QosProfile};
-use crate::param::ParamValue;
+use crate::param::{ParamError, ParamValue};
 
-/// Name of the built-in sim-time parameter.
-pub const USE_SIM_TIME: &str = "use_sim_time";
+pub use super::param_server::USE_SIM_TIME;
 
 /// A `ros2_client::Node` with its arguments, clock and `/clock` feed.
 pub struct RosNode {
@@ -31,27 +31,49 @@ pub struct RosNode {
     late_clock_feed: Option<tokio::task::JoinHandle<()>>,
     background_taken: bool,
     unused_overrides: Vec<String>,
+    params: Parameters,
+    /// The parameter services, until [`RosNode::background`] takes them.
+    param_services: Option<ParamServices>,
+    logger_name: String,
 }
 
 impl RosNode {
     pub(super) fn new(
-        node: Node,
+        mut node: Node,
         context: Context,
         args: RosArgs,
         use_sim_time: bool,
         unused_overrides: Vec<String>,
-    ) -> RosNode {
-        RosNode {
+        store: ParamStore,
+        parameter_services: bool,
+    ) -> Result<RosNode, RosError> {
+        let clock = NodeClock::new(use_sim_time);
+        let fqn = args.fully_qualified_name();
+        let args_logger = args.logger_name();
+        let params = Parameters::new(&mut node, &context, &fqn, store)?;
+        let param_services = if parameter_services {
+            Some(ParamServices::new(
+                &mut node,
+                params.clone(),
+                clock.clone(),
+            )?)
+        } else {
+            None
+        };
+        Ok(RosNode {
             node,
             context,
             args,
-            clock: NodeClock::new(use_sim_time),
+            clock,
             clock_subscription: None,
             follows_clock: false,
             late_clock_feed: None,
             background_taken: false,
             unused_overrides,
-        }
+            params,
+            param_services,
+            logger_name: args_logger,
+        })
     }
 
     /// The `/clock` subscription of a node started with `use_sim_time`,
@@ -128,7 +150,7 @@ impl RosNode {
 
     /// Current value of a parameter.
     pub fn param(&self, name: &str) -> Option<ParamValue> {
-        self.node.get_parameter(name).map(ParamValue::from)
+        self.params.get(name)
     }
 
     fn typed<T>(
@@ -172,15 +194,16 @@ impl RosNode {
         self.typed(name, "a double array", ParamValue::as_f64_array)
     }
 
-    /// Set a parameter locally, through the same rules and validator as a
-    /// remote set; publishes a parameter event.
-    pub fn set_param(&self, name: &str, value: impl Into<ParamValue>) -> Result<(), RosError> {
-        self.node
-            .set_parameter(name, value.into().into())
-            .map_err(|reason| RosError::Parameter {
-                name: name.to_string(),
-                reason,
-            })
+    /// Set a parameter locally, through the same callback as a remote set
+    /// (types may widen and read-only parameters change: it is the node's
+    /// own decision); publishes a parameter event.
+    ///
+    /// # Errors
+    /// The reason the value is refused; nothing changes then.
+    pub fn set_param(&self, name: &str, value: impl Into<ParamValue>) -> Result<(), ParamError> {
+        let now = self.clock().now_secs().unwrap_or(0.0);
+        self.params
+            .set(&[(name.to_string(), value.into())], SetBy::Local, now)
     }
 
     /// Does the node use sim time (`use_sim_time` parameter, read now)?
@@ -203,7 +226,9 @@ impl RosNode {
         self.clock().now()
     }
 
-    /// Log to `/rosout` (if enabled) and to the `log` crate.
+    /// Log to the console and `/rosout` (if enabled), under the node's
+    /// logger name (`vessel.los_guidance`), if the node's log level lets
+    /// `level` through (`--log-level`, `RUST_LOG`), as rcl does for both.
     pub fn log(&self, level: ros2_client::ros2::LogLevel, message: &str) {
         use ros2_client::ros2::LogLevel;
         use ros2_client::RosoutRaw;
@@ -213,16 +238,24 @@ impl RosNode {
             LogLevel::Info => log::Level::Info,
             LogLevel::Debug => log::Level::Debug,
         };
-        log::log!(lvl, "[{}] {message}", self.fully_qualified_name());
+        if !log::log_enabled!(lvl) {
+            return;
+        }
+        log::log!(lvl, "[{}] {message}", self.logger_name);
         self.node.rosout_raw(
             self.now_or_wall(),
             level,
-            self.name(),
+            &self.logger_name,
             message,
             file!(),
             "",
             line!(),
         );
+    }
+
+    /// The node's logger name (`vessel.los_guidance`).
+    pub fn logger_name(&self) -> &str {
+        &self.logger_name
     }
 
     /// [`RosNode::now`], or zero time before the sim clock started.
@@ -268,8 +301,8 @@ impl RosNode {
     }
 
     /// The background work of this node as one future: `ros2-client`'s
-    /// spinner (discovery, parameter services) and, with `use_sim_time` at
-    /// start, the `/clock` feed. It ends when the node is dropped. Can be
+    /// spinner (discovery), our parameter services and, with `use_sim_time`
+    /// at start, the `/clock` feed. It ends when the node is dropped. Can be
     /// taken only once.
     pub fn background(&mut self) -> Result<impl Future<Output = ()> + Send + 'static, RosError> {
         let fqn = self.fully_qualified_name();
@@ -278,6 +311,7 @@ impl RosNode {
         }
         self.background_taken = true;
         let clock_subscription = self.clock_subscription.take();
+        let services = self.param_services.take();
         let spinner = self.node.spinner().map_err(|source| RosError::Create {
             what: format!("spinner for {fqn}"),
             source,
@@ -289,15 +323,22 @@ impl RosNode {
                     log::error!("{fqn}: spinner failed: {e}");
                 }
             };
-            match clock_subscription {
-                Some(sub) => {
-                    let feed = run_clock_feed(sub, clock);
-                    futures::pin_mut!(spin, feed);
-                    // The spinner ends when the node is dropped; stop the feed then.
-                    futures::future::select(spin, feed).await;
+            let feed = async move {
+                match clock_subscription {
+                    Some(sub) => run_clock_feed(sub, clock).await,
+                    None => futures::future::pending().await,
                 }
-                None => spin.await,
-            }
+            };
+            let serve = async move {
+                match services {
+                    Some(s) => s.serve().await,
+                    None => futures::future::pending().await,
+                }
+            };
+            futures::pin_mut!(spin, feed, serve);
+            // The spinner ends when the node is dropped; the feed and the
+            // services with it.
+            futures::future::select(spin, futures::future::select(feed, serve)).await;
         })
     }
 
@@ -322,6 +363,9 @@ impl RosNode {
             node,
             context,
             late_clock_feed,
+            clock_subscription,
+            params,
+            param_services,
             ..
         } = self;
         if let Some(feed) = late_clock_feed {
@@ -329,6 +373,9 @@ impl RosNode {
             feed.abort();
             let _ = feed.await;
         }
+        // Every entity goes before the participant (fields left to the end
+        // of this function would outlive `context`).
+        drop((clock_subscription, params, param_services));
         drop(node);
         if tokio::time::timeout(std::time::Duration::from_secs(2), background)
             .await

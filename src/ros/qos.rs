@@ -55,6 +55,21 @@ pub const fn publisher() -> QosProfile {
         })
 }
 
+/// Reliable, volatile, keep-last 10: services (requests and replies), as
+/// `rmw_qos_profile_services_default`.
+pub const fn service() -> QosProfile {
+    publisher()
+}
+
+/// Reliable, volatile, keep-last 1000: `/parameter_events`, as rclcpp's
+/// `ParameterEventsQoS`.
+pub const fn parameter_events() -> QosProfile {
+    QosProfile::publisher_default()
+        .reliability_reliable(WhenFull::Wait(PUBLISH_MAX_BLOCK))
+        .durability(Durability::Volatile)
+        .history(History::KeepLast { depth: 1000 })
+}
+
 /// Reliable, transient-local, keep-last 1: a "latched" publisher whose last
 /// sample is delivered to subscriptions that join later (for slowly changing
 /// estimates, paths, …). Late joiners receive it only if they subscribe with

@@ -1,5 +1,7 @@
 //! The guidance node's event loop: its subscriptions and publishers, one
-//! law step per position message, diagnostics once a second.
+//! law step per position message, diagnostics once a second, and the
+//! managed lifecycle (`lifecycle_msgs` services; `autostart` configures and
+//! activates at start).
 
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
@@ -9,9 +11,11 @@ use futures::StreamExt;
 use ros2_client::ros2::LogLevel;
 use ros2_client::{Publisher, Subscription};
 
+use super::cli::NodeHelp;
+use super::topics::{self, advertise, subscribe};
 use super::{
-    apply_overrides, build_node, convert, limit_malloc_arenas, lock, now_s, published, runtime,
-    NodeError, FRAME_ID, GUIDANCE_NODE_NAME, NAMESPACE,
+    build_node, convert, lock, now_s, prepare, published, runtime, NodeError, FRAME_ID,
+    GUIDANCE_NODE_NAME,
 };
 use crate::node::guidance::{
     DropReason, GuidanceConfig, GuidanceNode, Input, NoStep, NodeEvent, WAYPOINTS,
@@ -19,27 +23,56 @@ use crate::node::guidance::{
 use crate::node::rate_limit::{RateLimiter, Verdict};
 use crate::node::Level;
 use crate::param::ParamValue;
+use crate::ros::lifecycle::{Callback, LifecycleCallback, LifecycleServices, Outcome};
 use crate::ros::msg::{
     DiagnosticArray, Float64, Header, Path as PathMsg, PointStamped, Time, TwistStamped, Vector3,
     Vector3Stamped,
 };
-use crate::ros::{qos, shutdown, RosArgs, RosError, RosNode};
+use crate::ros::{shutdown, RosArgs, RosError, RosNode};
 
 /// What a failed receive reports (ros2-client's error type).
 type ReadError = ros2_client::ReadError;
 
-/// Runs the guidance node until SIGINT/SIGTERM.
+/// What `guidance_node --help` says.
+pub const GUIDANCE_HELP: NodeHelp = NodeHelp {
+    binary: "guidance_node",
+    node: GUIDANCE_NODE_NAME,
+    about: "adaptive LOS guidance with ocean current estimation (Lekkas & Fossen 2014): \
+            one law step per position message; heading and relative surge speed references, \
+            the estimated current. A managed (lifecycle) node; with autostart (default) it \
+            configures and activates itself.",
+    topics: topics::GUIDANCE,
+    services: "~/get_state, ~/change_state, ~/get_available_states, \
+               ~/get_available_transitions, ~/get_transition_graph (lifecycle_msgs)",
+};
+
+/// Runs the guidance node until SIGINT/SIGTERM or the lifecycle's
+/// `shutdown` transition.
 ///
 /// # Errors
 /// Invalid arguments or parameters, or the middleware failing to start.
 pub fn guidance_main<I: IntoIterator<Item = String>>(argv: I) -> Result<(), NodeError> {
-    limit_malloc_arenas();
-    let args = RosArgs::parse(argv, GUIDANCE_NODE_NAME, NAMESPACE)?;
-    let mut config = GuidanceConfig::default();
-    apply_overrides(&args, |n, v| config.assign(n, v))?;
-    config.validate()?;
-    let core = Arc::new(Mutex::new(GuidanceNode::new(config.clone())?));
+    let Some((args, config)) = prepare::<GuidanceConfig, I>(argv, &GUIDANCE_HELP)? else {
+        return Ok(());
+    };
+    let core = Arc::new(Mutex::new(GuidanceNode::unconfigured(config.clone())?));
     runtime()?.block_on(run_guidance(args, config, core))
+}
+
+/// The lifecycle callbacks: each transition of rcl's machine on the logic.
+fn lifecycle_callback(core: Arc<Mutex<GuidanceNode>>) -> LifecycleCallback {
+    Box::new(move |cb| {
+        let mut g = lock(&core);
+        match cb {
+            Callback::Configure => g.configure(),
+            Callback::Activate => g.activate(),
+            Callback::Deactivate => g.deactivate(),
+            // Shutting down from any state, or recovering from an error:
+            // stop steering and forget the law state.
+            Callback::Cleanup | Callback::Shutdown | Callback::Error => g.cleanup(),
+        }
+        Outcome::Success
+    })
 }
 
 async fn run_guidance(
@@ -48,18 +81,36 @@ async fn run_guidance(
     core: Arc<Mutex<GuidanceNode>>,
 ) -> Result<(), NodeError> {
     let signals = shutdown::ShutdownSignals::install()?;
-    let mut node = build_node(args, config.declarations(), &core)?;
+    let mut node = build_node(args, &config, &core)?;
 
     let io = GuidanceIo::new(&mut node)?;
+    let mut lifecycle = LifecycleServices::new(&mut node)?;
     let spinner = node.spawn_background_tokio()?;
+    let mut callback = lifecycle_callback(core.clone());
+    if config.autostart {
+        for t in ["configure", "activate"] {
+            if !lifecycle.trigger(t, &mut callback) {
+                node.log(LogLevel::Error, &format!("autostart: {t} failed"));
+            }
+        }
+    }
     log::info!(
-        "{} up: adaptive LOS, waypoints {:?}",
+        "{} up: {} law, {}, waypoints {:?}",
         node.fully_qualified_name(),
+        config.law_kind,
+        lifecycle.state().label(),
         config.waypoints_ne
     );
-    let result = guidance_loop(&mut node, &core, io, signals).await;
-    // Publishers and subscriptions are gone now; stop the spinner, then the
-    // participant, so nothing is torn down under a running event loop.
+    let (finalized_tx, finalized) = tokio::sync::oneshot::channel();
+    let services = tokio::spawn(lifecycle.serve(callback, move || {
+        let _ = finalized_tx.send(());
+    }));
+    let result = guidance_loop(&mut node, &core, io, signals, finalized).await;
+    // Publishers, subscriptions and services are gone now; stop the
+    // spinner, then the participant, so nothing is torn down under a
+    // running event loop.
+    services.abort();
+    let _ = services.await;
     node.shutdown(spinner).await;
     result
 }
@@ -81,22 +132,18 @@ struct GuidanceIo {
 
 impl GuidanceIo {
     fn new(node: &mut RosNode) -> Result<Self, RosError> {
-        let sub = qos::subscription();
-        let reliable = qos::publisher();
-        let latched = qos::latched_publisher();
         Ok(Self {
-            position: node.create_subscription("nav/position", sub.clone())?,
-            heading: node.create_subscription("nav/heading", sub.clone())?,
-            velocity: node.create_subscription("nav/relative_velocity", sub.clone())?,
-            path: node.create_subscription("guidance/path", sub)?,
-            heading_ref: node.create_publisher("guidance/heading_ref", reliable.clone())?,
-            surge_ref: node.create_publisher("guidance/surge_ref", reliable.clone())?,
-            current_speed: node.create_publisher("guidance/current/speed", latched.clone())?,
-            current_direction: node
-                .create_publisher("guidance/current/direction", latched.clone())?,
-            current_velocity: node.create_publisher("guidance/current/velocity", latched)?,
-            tracking_error: node.create_publisher("guidance/tracking_error", reliable.clone())?,
-            diagnostics: node.create_publisher("/diagnostics", reliable)?,
+            position: subscribe(node, topics::POSITION)?,
+            heading: subscribe(node, topics::HEADING)?,
+            velocity: subscribe(node, topics::RELATIVE_VELOCITY)?,
+            path: subscribe(node, topics::PATH)?,
+            heading_ref: advertise(node, topics::HEADING_REF)?,
+            surge_ref: advertise(node, topics::SURGE_REF)?,
+            current_speed: advertise(node, topics::CURRENT_SPEED)?,
+            current_direction: advertise(node, topics::CURRENT_DIRECTION)?,
+            current_velocity: advertise(node, topics::CURRENT_VELOCITY)?,
+            tracking_error: advertise(node, topics::TRACKING_ERROR)?,
+            diagnostics: advertise(node, topics::DIAGNOSTICS)?,
         })
     }
 
@@ -142,6 +189,10 @@ impl GuidanceIo {
     }
 }
 
+/// How long the node lingers after the lifecycle's `shutdown` before it
+/// exits.
+const FINAL_LINGER: Duration = Duration::from_millis(200);
+
 /// Seconds between two `/rosout` lines of one kind of dropped message.
 pub const DROP_LOG_PERIOD_S: f64 = 5.0;
 
@@ -158,6 +209,7 @@ fn event_key(e: &NodeEvent) -> LogKey {
         NodeEvent::SourceRestarted { .. } => 0,
         NodeEvent::ResumedAfterGap { .. } => 1,
         NodeEvent::Internal(_) => 2,
+        NodeEvent::Resumed { .. } => 3,
     })
 }
 
@@ -187,6 +239,7 @@ fn log_input<T>(
     for e in events {
         let level = match e {
             NodeEvent::Internal(_) => LogLevel::Error,
+            NodeEvent::Resumed { .. } => LogLevel::Info,
             _ => LogLevel::Warn,
         };
         let v = limiter.check(event_key(&e), wall_s);
@@ -201,6 +254,7 @@ async fn guidance_loop(
     core: &Mutex<GuidanceNode>,
     io: GuidanceIo,
     mut signals: shutdown::ShutdownSignals,
+    mut finalized: tokio::sync::oneshot::Receiver<()>,
 ) -> Result<(), NodeError> {
     let diag_name = format!("{}: adaptive LOS guidance", node.fully_qualified_name());
     let mut position_stream = Box::pin(io.position.async_stream());
@@ -218,6 +272,13 @@ async fn guidance_loop(
         tokio::select! {
             sig = signals.recv() => {
                 log::info!("{sig:?}: shutting down");
+                return Ok(());
+            }
+            Ok(()) = &mut finalized => {
+                node.log(LogLevel::Info, "lifecycle shutdown: finalized, exiting");
+                // Time for the change_state reply, the transition events and
+                // this line to be acknowledged before the participant goes.
+                tokio::time::sleep(FINAL_LINGER).await;
                 return Ok(());
             }
             Some(msg) = position_stream.next() => {
@@ -249,6 +310,7 @@ async fn guidance_loop(
             Some(msg) = path_stream.next() => {
                 let Some(msg) = received(node, core, &mut limiter, wall_s(), Input::Path, msg) else { continue };
                 let flat = convert::path_waypoints(&msg);
+                // (A path is taken in every lifecycle state: it is configuration.)
                 // Through the parameter, so that `waypoints` always shows the path in force.
                 match node.set_param(WAYPOINTS, ParamValue::DoubleArray(flat)) {
                     Ok(()) => node.log(LogLevel::Info, &format!("new path with {} waypoints: the particle restarts at the first", msg.poses.len())),
@@ -262,7 +324,9 @@ async fn guidance_loop(
                 let now = now_s(node);
                 let report = lock(core).report(now);
                 if report.level != last_level {
-                    node.log(ros_level(report.level), &format!("status {:?}: {}", report.level, report.message));
+                    // Waiting for sensors that never spoke yet is how every start begins.
+                    let level = if report.only_waiting { LogLevel::Info } else { ros_level(report.level) };
+                    node.log(level, &format!("status {:?}: {}", report.level, report.message));
                     last_level = report.level;
                 }
                 for (key, n) in limiter.flush(wall_s()) {

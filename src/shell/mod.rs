@@ -1,14 +1,19 @@
-//! The shell: the two nodes' event loops (DDS in, node logic, DDS out) and
-//! the closed-loop demo. Everything decided here is plumbing; the decisions
-//! live in [`crate::node`], the messages are converted in [`convert`].
+//! The shell: the two nodes' event loops (DDS in, node logic, DDS out),
+//! their start (arguments, `--help`, console, configuration: [`cli`]) and
+//! the closed-loop demo. Everything decided here is plumbing; the
+//! decisions live in [`crate::node`], the messages are converted in
+//! [`convert`], the topics are listed in [`topics`].
 
+pub mod cli;
 pub mod convert;
 pub mod demo;
 mod guidance;
+pub mod topics;
 mod vessel_sim;
 
-pub use guidance::guidance_main;
-pub use vessel_sim::sim_main;
+pub use cli::DEFAULT_LOG_FILTER;
+pub use guidance::{guidance_main, GUIDANCE_HELP};
+pub use vessel_sim::{sim_main, SIM_HELP};
 
 use std::sync::{Arc, Mutex, MutexGuard};
 
@@ -16,7 +21,7 @@ use thiserror::Error;
 
 use crate::node::guidance::GuidanceNode;
 use crate::node::vessel_sim::SimNode;
-use crate::param::{ParamError, ParamValue};
+use crate::param::{ParamError, ParamTable, ParamValue};
 use crate::ros::{NodeBuilder, RosArgs, RosError, RosNode, USE_SIM_TIME};
 
 /// Default node name of the guidance node.
@@ -25,9 +30,6 @@ pub const GUIDANCE_NODE_NAME: &str = "los_guidance";
 pub const SIM_NODE_NAME: &str = "vessel_sim";
 /// Default namespace of both.
 pub const NAMESPACE: &str = "/vessel";
-/// Default `RUST_LOG` filter of the nodes: our events at INFO, the
-/// middleware's only when something is wrong.
-pub const DEFAULT_LOG_FILTER: &str = "info,rustdds=error,ros2_client=warn";
 
 /// Frame of published positions and vectors.
 pub const FRAME_ID: &str = "ned";
@@ -35,6 +37,9 @@ pub const FRAME_ID: &str = "ned";
 /// Why a node could not start or stopped.
 #[derive(Debug, Error)]
 pub enum NodeError {
+    /// A program argument the node does not know (exit code 2).
+    #[error("{0}")]
+    Usage(String),
     /// Invalid parameter at start-up (exit code 2).
     #[error("invalid parameter: {0}")]
     Config(String),
@@ -53,12 +58,27 @@ pub enum NodeError {
 }
 
 impl NodeError {
-    /// Process exit code: 2 for configuration errors, 1 otherwise.
+    /// Process exit code: 2 for usage and configuration errors, 1 otherwise.
     pub fn exit_code(&self) -> i32 {
         match self {
-            NodeError::Config(_) | NodeError::Param(_) | NodeError::Args(_) => 2,
+            NodeError::Usage(_)
+            | NodeError::Config(_)
+            | NodeError::Param(_)
+            | NodeError::Args(_) => 2,
             NodeError::Ros(RosError::Parameter { .. }) => 2,
             _ => 1,
+        }
+    }
+}
+
+/// Runs a node binary's main and ends the process with its exit code: 0,
+/// or the error on one line of stderr and 2 (usage, configuration) or 1.
+pub fn exit_with(binary: &str, result: Result<(), NodeError>) -> ! {
+    match result {
+        Ok(()) => std::process::exit(0),
+        Err(e) => {
+            eprintln!("{binary}: {e}");
+            std::process::exit(e.exit_code());
         }
     }
 }
@@ -69,68 +89,79 @@ pub(crate) fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
     m.lock().unwrap_or_else(|e| e.into_inner())
 }
 
-/// Start-up overrides applied together, then checked once.
-fn apply_overrides(
-    args: &RosArgs,
-    mut assign: impl FnMut(&str, &ParamValue) -> Result<(), ParamError>,
-) -> Result<(), NodeError> {
+/// The start of a node binary, before any DDS: the command line (`--help`
+/// and `--version` end it here), the console with `--log-level`, and the
+/// configuration `C` from the defaults and every override, checked as a
+/// whole. `None`: help or version was printed.
+///
+/// # Errors
+/// Bad arguments, an unknown parameter value, or an invalid configuration.
+fn prepare<C: ParamTable, I: IntoIterator<Item = String>>(
+    argv: I,
+    help: &cli::NodeHelp,
+) -> Result<Option<(RosArgs, C)>, NodeError> {
+    limit_malloc_arenas();
+    let args = match cli::parse::<C, I>(argv, help, NAMESPACE)? {
+        cli::Start::Printed => return Ok(None),
+        cli::Start::Run(args) => args,
+    };
+    let levels = cli::log_levels(&args.log_level, &args.logger_name())?;
+    cli::init_logging(&levels);
+    let mut config = C::default();
     for (name, value) in args.effective_params() {
         if name == USE_SIM_TIME {
             continue;
         }
-        match assign(&name, &value) {
+        match config.assign(&name, &value) {
             // The node builder warns about overrides of undeclared names.
             Err(ParamError::Unknown(_)) => {}
             r => r.map_err(|e| NodeError::Config(format!("{name}: {e}")))?,
         }
     }
-    Ok(())
+    config.validate()?;
+    Ok(Some((args, config)))
 }
 
 /// What the parameter services need from a node's logic.
-trait ParamTarget: Send + 'static {
-    /// Would this value be accepted? `Err` is the reason sent back.
-    fn check(&self, name: &str, value: &ParamValue) -> Result<(), ParamError>;
-    /// Takes the value (already checked).
-    fn apply(&mut self, name: &str, value: &ParamValue) -> Result<(), ParamError>;
+trait NodeLogic: Send + 'static {
+    /// The configuration and its parameter table.
+    type Config: ParamTable;
+    /// Takes a batch of changes whole or refuses it.
+    fn set_params(&mut self, changes: &[(String, ParamValue)]) -> Result<(), ParamError>;
 }
 
-impl ParamTarget for GuidanceNode {
-    fn check(&self, name: &str, value: &ParamValue) -> Result<(), ParamError> {
-        self.config().with(name, value).map(|_| ())
-    }
-    fn apply(&mut self, name: &str, value: &ParamValue) -> Result<(), ParamError> {
-        self.set_param(name, value)
-    }
-}
-
-impl ParamTarget for SimNode {
-    fn check(&self, name: &str, value: &ParamValue) -> Result<(), ParamError> {
-        self.config().with(name, value).map(|_| ())
-    }
-    fn apply(&mut self, name: &str, value: &ParamValue) -> Result<(), ParamError> {
-        self.set_param(name, value)
+impl NodeLogic for GuidanceNode {
+    type Config = crate::node::guidance::GuidanceConfig;
+    fn set_params(&mut self, changes: &[(String, ParamValue)]) -> Result<(), ParamError> {
+        GuidanceNode::set_params(self, changes)
     }
 }
 
-/// A node whose declared parameters are served by `core`: remote sets are
-/// checked against the whole configuration, then applied.
-fn build_node<T: ParamTarget>(
+impl NodeLogic for SimNode {
+    type Config = crate::node::vessel_sim::SimConfig;
+    fn set_params(&mut self, changes: &[(String, ParamValue)]) -> Result<(), ParamError> {
+        SimNode::set_params(self, changes)
+    }
+}
+
+/// A node whose parameters are the table of `config`, with their
+/// descriptors, served by `core`: a set is checked on the combined
+/// configuration and applied whole, or refused.
+fn build_node<T: NodeLogic>(
     args: RosArgs,
-    declarations: Vec<(&'static str, ParamValue)>,
+    config: &T::Config,
     core: &Arc<Mutex<T>>,
 ) -> Result<RosNode, RosError> {
     let mut builder = NodeBuilder::new(args);
-    for (name, value) in declarations {
-        builder = builder.declare(name, value);
+    for spec in T::Config::specs() {
+        builder = builder.declare_with(spec.name, spec.get(config), spec.descriptor());
     }
-    let (checker, setter) = (core.clone(), core.clone());
+    let setter = core.clone();
     builder
-        .validator(move |n, v| lock(&checker).check(n, v))
-        .on_set(move |n, v| {
-            let r = lock(&setter).apply(n, v);
+        .on_set(move |changes| {
+            let r = lock(&setter).set_params(changes);
             if r.is_ok() {
-                log::debug!("parameter {n} = {v}");
+                log::debug!("parameters set: {changes:?}");
             }
             r
         })

@@ -9,10 +9,9 @@ use futures::StreamExt;
 use ros2_client::ros2::LogLevel;
 use ros2_client::{Publisher, Subscription};
 
-use super::{
-    apply_overrides, build_node, limit_malloc_arenas, lock, published, runtime, NodeError,
-    FRAME_ID, NAMESPACE, SIM_NODE_NAME,
-};
+use super::cli::NodeHelp;
+use super::topics::{self, advertise, subscribe};
+use super::{build_node, lock, prepare, published, runtime, NodeError, FRAME_ID, SIM_NODE_NAME};
 use crate::node::rate_limit::{RateLimiter, Verdict};
 use crate::node::vessel_sim::faults::DelayLine;
 use crate::node::vessel_sim::{SimConfig, SimNode, SimOutput};
@@ -20,18 +19,27 @@ use crate::ros::msg::{
     time_from_secs, Clock, Float64, Header, Point, PointStamped, Twist, TwistStamped, Vector3,
     Vector3Stamped,
 };
-use crate::ros::{qos, shutdown, RosArgs, RosError, RosNode};
+use crate::ros::{shutdown, RosArgs, RosError, RosNode};
+
+/// What `vessel_sim_node --help` says.
+pub const SIM_HELP: NodeHelp = NodeHelp {
+    binary: "vessel_sim_node",
+    node: SIM_NODE_NAME,
+    about: "a simulated vessel for closing the loop with guidance_node over ROS 2: \
+            the references in, a vessel in a constant current, its sensors out \
+            (with optional noise and injected faults), /clock when time is scaled.",
+    topics: topics::VESSEL_SIM,
+    services: "none besides the parameter services (not a managed node)",
+};
 
 /// Runs the simulated-vessel node until SIGINT/SIGTERM.
 ///
 /// # Errors
 /// Invalid arguments or parameters, or the middleware failing to start.
 pub fn sim_main<I: IntoIterator<Item = String>>(argv: I) -> Result<(), NodeError> {
-    limit_malloc_arenas();
-    let args = RosArgs::parse(argv, SIM_NODE_NAME, NAMESPACE)?;
-    let mut config = SimConfig::default();
-    apply_overrides(&args, |n, v| config.assign(n, v))?;
-    config.validate()?;
+    let Some((args, config)) = prepare::<SimConfig, I>(argv, &SIM_HELP)? else {
+        return Ok(());
+    };
     let core = Arc::new(Mutex::new(SimNode::new(config.clone())?));
     runtime()?.block_on(run_sim(args, config, core))
 }
@@ -42,7 +50,7 @@ async fn run_sim(
     core: Arc<Mutex<SimNode>>,
 ) -> Result<(), NodeError> {
     let signals = shutdown::ShutdownSignals::install()?;
-    let mut node = build_node(args, config.declarations(), &core)?;
+    let mut node = build_node(args, &config, &core)?;
 
     let io = SimIo::new(&mut node)?;
     let spinner = node.spawn_background_tokio()?;
@@ -81,15 +89,13 @@ struct SimIo {
 
 impl SimIo {
     fn new(node: &mut RosNode) -> Result<Self, RosError> {
-        let sub = qos::subscription();
-        let reliable = qos::publisher();
         Ok(Self {
-            heading_ref: node.create_subscription("guidance/heading_ref", sub.clone())?,
-            surge_ref: node.create_subscription("guidance/surge_ref", sub)?,
-            position: node.create_publisher("nav/position", reliable.clone())?,
-            heading: node.create_publisher("nav/heading", reliable.clone())?,
-            velocity: node.create_publisher("nav/relative_velocity", reliable)?,
-            truth: node.create_publisher("sim/current_truth", qos::latched_publisher())?,
+            heading_ref: subscribe(node, topics::SIM_HEADING_REF)?,
+            surge_ref: subscribe(node, topics::SIM_SURGE_REF)?,
+            position: advertise(node, topics::SIM_POSITION)?,
+            heading: advertise(node, topics::SIM_HEADING)?,
+            velocity: advertise(node, topics::SIM_RELATIVE_VELOCITY)?,
+            truth: advertise(node, topics::CURRENT_TRUTH)?,
         })
     }
 
@@ -97,7 +103,7 @@ impl SimIo {
     /// every `/clock` writer on a domain is matched by every node's
     /// `/clock` reader (BENCHMARKS.md, "Fleet").
     fn clock_publisher(node: &mut RosNode) -> Result<Publisher<Clock>, RosError> {
-        node.create_publisher("/clock", qos::publisher())
+        advertise(node, topics::CLOCK_OUT)
     }
 
     /// Whether a guidance node is there both ways: a reader of
@@ -191,9 +197,9 @@ async fn sim_loop(
     let mut clock_failed = false;
     let wait = Duration::from_secs_f64(config.wait_for_guidance_s);
     let topics = [
-        node.resolve_topic("nav/position")?,
-        node.resolve_topic("guidance/heading_ref")?,
-        node.resolve_topic("guidance/surge_ref")?,
+        node.resolve_topic(topics::SIM_POSITION.name)?,
+        node.resolve_topic(topics::SIM_HEADING_REF.name)?,
+        node.resolve_topic(topics::SIM_SURGE_REF.name)?,
     ];
     let matched = async {
         while !SimIo::guidance_matched(node, &topics) {

@@ -185,7 +185,7 @@ def test_bad_inputs_warn_on_diagnostics_and_rosout(guidance, session):
         every=good(session),
     )
     warn = [m for m in session.rosout if "dropped" in m.msg]
-    assert all(m.level == 30 and m.name == "los_guidance" for m in warn), warn
+    assert all(m.level == 30 and m.name == "vessel.los_guidance" for m in warn), warn
     # Rate limited: three bad headings, one line (the rest summarised later).
     assert sum("dropped heading message (non_finite)" in m.msg for m in session.rosout) == 1
     # The WARN clears once a report period passes without a drop.

@@ -75,6 +75,72 @@ def test_list_and_get_with_async_parameter_client(guidance, session):
     assert types["use_sim_time"] == ParameterType.PARAMETER_BOOL
 
 
+def file_descriptions():
+    """{name: (comment text, (from, to) or None, start-up only)} from the
+    comments of the parameter file, generated from the same table as the
+    node's descriptors."""
+    import re
+
+    out, comment = {}, []
+    for line in GUIDANCE_PARAMS.read_text().splitlines():
+        text = line.strip()
+        if text.startswith("# ---") or not line.startswith("    "):
+            comment = []
+        elif text.startswith("#"):
+            comment.append(text[1:].strip())
+        elif ":" in text:
+            name = text.split(":", 1)[0]
+            joined = " ".join(comment)
+            m = re.search(r"range \[([^,\]]+), ([^\]]+)\]", joined)
+            rng = (float(m.group(1)), float(m.group(2))) if m else None
+            out[name] = (joined, rng, "(start-up only)" in joined)
+            comment = []
+    return out
+
+
+def test_describe_parameters_gives_description_unit_range_and_read_only(guidance, session):
+    """Every parameter has a description (with unit and equation), its
+    type, a floating-point range wherever the file's comment gives one,
+    and read_only where a change at run time is not supported."""
+    from rcl_interfaces.msg import ParameterType
+    from rcl_interfaces.srv import DescribeParameters
+
+    expected = file_descriptions()
+    assert len(expected) == len(file_params()), sorted(set(file_params()) - set(expected))
+    names = sorted(expected)  # use_sim_time included
+    resp = session.call(DescribeParameters, f"{GUIDANCE_NODE}/describe_parameters",
+                        DescribeParameters.Request(names=names))
+    got = {d.name: d for d in resp.descriptors}
+    assert sorted(got) == sorted(names)
+    with_range = 0
+    for name, (comment, rng, read_only) in expected.items():
+        d = got[name]
+        own = d.description.split(" Unit: ")[0].split(" Range [")[0].split(" Read-only")[0]
+        assert own and comment.startswith(own), (name, d.description, comment)
+        assert "not implemented" not in d.description
+        assert d.read_only == read_only, name
+        if rng is None:
+            assert not d.floating_point_range, name
+        else:
+            (r,) = d.floating_point_range
+            assert (r.from_value, r.to_value) == pytest.approx(rng, rel=1e-12), name
+            with_range += 1
+    assert with_range >= 17
+    # Units and equations are in the description.
+    assert "eq. (18)" in got["k2"].description and "1/s^2" in got["k2"].description
+    assert got["waypoints"].type == ParameterType.PARAMETER_DOUBLE_ARRAY
+    assert got["law"].type == ParameterType.PARAMETER_STRING
+    assert "adaptive, los, ilos, alos" in got["law"].additional_constraints
+    assert got["autostart"].read_only and got["autostart"].type == ParameterType.PARAMETER_BOOL
+    assert got["use_sim_time"].type == ParameterType.PARAMETER_BOOL and got["use_sim_time"].description
+
+
+def test_out_of_range_set_is_rejected_as_rcl_does(guidance, session):
+    result = session.set_parameters(GUIDANCE_NODE, {"s_max": 1.2})["s_max"]
+    assert not result.successful
+    assert "[0.01, 0.999]" in result.reason, result.reason
+
+
 def eq37(values, kx, ut=5.0, delta=50.0):
     """u_rd of eq. (37) from the diagnostics' state of the last step, vr = 0:
     u_rd = sqrt(1 + xi^2) (Ut + alpha_x - kx xe), xi = tan(atan(e / Delta)),
@@ -148,7 +214,7 @@ def test_set_gain_changes_next_reference(guidance, session):
 @pytest.mark.parametrize(
     "name, value, reason_has",
     [
-        ("k4", -1.0, "Hurwitz"),
+        ("k4", -1.0, "[1e-6, 1e6]"),  # outside its range (describe_parameters)
         ("k3", -20.0, "Hurwitz"),  # kx + k3 = -19.5 <= 0
         ("kx", -1.0, "kx"),
         ("lookahead_m", -5.0, "lookahead_m"),

@@ -35,6 +35,10 @@ def session():
 
 @pytest.fixture(scope="module")
 def boat2(session):
+    from rcl_interfaces.msg import Log
+
+    rosout = []
+    rosout_sub = session.node.create_subscription(Log, "/rosout", rosout.append, 100)
     out = Outputs(session, prefix="/boat2/guidance", remap={"heading_ref": PSI_REF})
     guidance = start_guidance(
         DOMAIN,
@@ -73,8 +77,9 @@ def boat2(session):
                 )
             },
         }
-        yield {"out": out, "wall_s": wall_s, "graph": graph}
+        yield {"out": out, "wall_s": wall_s, "graph": graph, "rosout": rosout}
     finally:
+        session.node.destroy_subscription(rosout_sub)
         if sim is not None:
             sim.stop()
         out.destroy()
@@ -111,3 +116,13 @@ def test_remapped_heading_ref_is_where_the_sim_listens(boat2):
     assert not [t for t in graph["topics"] if t.startswith("/vessel/")], sorted(graph["topics"])
     assert ("los_guidance", "/boat2") in graph["nodes"]
     assert ("vessel_sim", "/boat2") in graph["nodes"]
+
+
+def test_rosout_logger_names_are_fully_qualified(boat2):
+    """/rosout names the logger <namespace>.<node>, as rcl does, so the
+    lines of two boats' guidance nodes can be told apart."""
+    names = {m.name for m in boat2["rosout"]}
+    print(f"/rosout logger names: {sorted(names)}")
+    ours = {n for n in names if n.endswith("los_guidance") or n.endswith("vessel_sim")}
+    assert "boat2.los_guidance" in ours, names
+    assert ours <= {"boat2.los_guidance", "boat2.vessel_sim"}, ours

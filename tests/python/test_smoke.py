@@ -184,7 +184,7 @@ def test_rejected_set_returns_reason(echo, rclpy_node):
     undeclared = Parameter(name="no_such", value=ParameterValue(type=ParameterType.PARAMETER_INTEGER, integer_value=1))
     r_type, r_undeclared = set_params(rclpy_node, [wrong_type, undeclared])
     assert not r_type.successful and "type" in r_type.reason
-    assert not r_undeclared.successful and "undeclared" in r_undeclared.reason
+    assert not r_undeclared.successful and "not declared" in r_undeclared.reason  # as rclcpp says
 
     (gain,) = get_params(rclpy_node, ["gain"])
     assert gain.double_value == 2.0

@@ -1,11 +1,19 @@
-//! The guidance node's parameters: one table of names, their slots in the
-//! configuration, and the checks of the whole configuration.
+//! The guidance node's parameters: one table (name, unit, description,
+//! range, slot), the single source of truth of the declarations, the
+//! parameter file `msg_config/guidance_node.yaml`, `describe_parameters`
+//! and `--help`, and the checks of the whole configuration.
+//!
+//! The ranges keep every observer finite (docs/EQUATIONS.md, section 10):
+//! with them the fastest observer rate k1 + Ur / Delta, kx + k3, sqrt(k2),
+//! sqrt(k4) is at most 2000 1/s, so even a step of max_step_s = 60 s in the
+//! largest number of RK4 sub-steps (1e5) has h x rate <= 1.2, inside RK4's
+//! stability limit of 2.78 on the real axis.
 
 use adaptive_los_core::{
     AdaptiveLosParams, AnyLaw, GuidanceError, LawKind, LawParams, WaypointPath,
 };
 
-use crate::param::{ParamError, ParamValue};
+use crate::param::{render_params_file, ParamError, ParamSpec, ParamTable, Range, Slot};
 
 fn invalid(reason: String) -> ParamError {
     ParamError::Invalid(reason)
@@ -35,6 +43,9 @@ pub struct GuidanceConfig {
     /// comparison laws (`los`, `ilos`, `alos`) with their default gains and
     /// this configuration's lookahead, virtual speed and limits.
     pub law_kind: LawKind,
+    /// Configure and activate at start (the managed-node lifecycle); off:
+    /// the node waits, unconfigured, for `change_state`.
+    pub autostart: bool,
 }
 
 impl Default for GuidanceConfig {
@@ -52,82 +63,132 @@ impl Default for GuidanceConfig {
             max_position_m: 1e6,
             reset_after_s: 5.0,
             law_kind: LawKind::Adaptive,
+            autostart: true,
         }
     }
 }
-
-/// Names of the double parameters, with what they set. One table, so that
-/// declaration, validation and application cannot drift apart.
-const DOUBLE_PARAMS: &[&str] = &[
-    "lookahead_m",
-    "virtual_speed_m_s",
-    "kx",
-    "k1",
-    "k2",
-    "k3",
-    "k4",
-    "theta_y_bound_m_s",
-    "alpha_sat",
-    "s_max",
-    "epsilon_m_s",
-    "u_rd_min_m_s",
-    "u_rd_max_m_s",
-    "max_relative_speed_m_s",
-    "max_step_s",
-    "input_timeout_s",
-    "max_position_m",
-    "reset_after_s",
-];
 
 /// Name of the waypoint parameter.
 pub const WAYPOINTS: &str = "waypoints";
 /// Name of the law parameter.
 pub const LAW: &str = "law";
+/// Name of the lifecycle start parameter.
+pub const AUTOSTART: &str = "autostart";
+
+/// A double parameter of the table.
+const fn double(
+    name: &'static str,
+    unit: &'static str,
+    description: &'static str,
+    range: Range,
+    slot: fn(&mut GuidanceConfig) -> &mut f64,
+) -> ParamSpec<GuidanceConfig> {
+    ParamSpec {
+        name,
+        unit,
+        description,
+        range,
+        read_only: false,
+        section: None,
+        slot: Slot::Double(slot),
+    }
+}
+
+/// The first parameter of a group of the parameter file.
+const fn section(
+    title: &'static str,
+    spec: ParamSpec<GuidanceConfig>,
+) -> ParamSpec<GuidanceConfig> {
+    ParamSpec {
+        section: Some(title),
+        ..spec
+    }
+}
+
+static SPECS: &[ParamSpec<GuidanceConfig>] = &[
+    section(
+        "Law and path",
+        ParamSpec {
+            name: LAW,
+            unit: "",
+            description: "Guidance law: adaptive (the paper's) or a comparison law with its default gains.",
+            range: Range::None,
+            read_only: false,
+            section: None,
+            slot: Slot::Choice {
+                choices: &["adaptive", "los", "ilos", "alos"],
+                get: |c| c.law_kind.to_string(),
+                set: |c, s| {
+                    c.law_kind = s.parse()?;
+                    Ok(())
+                },
+            },
+        },
+    ),
+    ParamSpec {
+        name: WAYPOINTS,
+        unit: "m",
+        description: "Path as a flat [n0, e0, n1, e1, ...] list in local NED, at least 2 distinct points.",
+        range: Range::None,
+        read_only: false,
+        section: None,
+        slot: Slot::DoubleArray(|c| &mut c.waypoints_ne),
+    },
+    section(
+        "Guidance law, eqs. (15)-(45)",
+        double("lookahead_m", "m", "Lookahead distance Delta, eq. (15).", Range::float(0.1, 1e4), |c| &mut c.law.lookahead_m),
+    ),
+    double("virtual_speed_m_s", "m/s", "Speed Ut of the virtual particle, eqs. (6)-(7).", Range::float(0.01, 50.0), |c| &mut c.law.virtual_speed_m_s),
+    double("kx", "1/s", "Along-track error gain kx, eq. (37).", Range::float(1e-3, 100.0), |c| &mut c.law.kx),
+    double("k1", "1/s", "Cross-track observer injection gain k1, eq. (17).", Range::float(0.0, 1e3), |c| &mut c.law.k1),
+    double("k2", "1/s^2", "Cross-track adaptation gain k2, eq. (18).", Range::float(1e-6, 1e6), |c| &mut c.law.k2),
+    double("k3", "1/s", "Along-track observer injection gain k3, eq. (39); (41) needs kx + k3 > 0.", Range::float(-100.0, 1e3), |c| &mut c.law.k3),
+    double("k4", "1/s^2", "Along-track adaptation gain k4, eq. (40); (41) needs k4 > 0.", Range::float(1e-6, 1e6), |c| &mut c.law.k4),
+    double("theta_y_bound_m_s", "m/s", "Projection bound M_theta on |theta_y_hat|, eq. (18); keep it below the vessel speed.", Range::float(1e-3, 50.0), |c| &mut c.law.theta_y_bound_m_s),
+    double("alpha_sat", "", "Saturation v_max of eq. (27): |alpha_y| <= alpha_sat Delta.", Range::float(1e-3, 100.0), |c| &mut c.law.alpha_sat),
+    double("s_max", "", "Bound on |s| = |theta_y_hat / Ur| in eq. (26), so its root stays real.", Range::float(0.01, 0.999), |c| &mut c.law.s_max),
+    double("epsilon_m_s", "m/s", "sigma of eq. (28), added to Ur below it so eq. (26) stays finite.", Range::float(1e-6, 1.0), |c| &mut c.law.epsilon_m_s),
+    double("u_rd_min_m_s", "m/s", "Lower limit of the surge reference u_rd, eq. (37) (the vessel's speed range).", Range::float(0.0, 100.0), |c| c.law.u_rd_min_m_s.get_or_insert(0.0)),
+    double("u_rd_max_m_s", "m/s", "Upper limit of u_rd; while a limit binds, theta_x_hat is frozen (anti-windup).", Range::float(0.01, 100.0), |c| c.law.u_rd_max_m_s.get_or_insert(100.0)),
+    section(
+        "Input checks and timing",
+        double("max_relative_speed_m_s", "m/s", "Faster ur or vr readings are dropped as sensor faults.", Range::float(0.1, 100.0), |c| &mut c.law.max_relative_speed_m_s),
+    ),
+    double("max_position_m", "m", "Positions (and waypoints) farther than this from the NED origin are faults.", Range::float(1.0, 1e8), |c| &mut c.max_position_m),
+    double("max_step_s", "s", "Longest dt the observers integrate over.", Range::float(1e-3, 60.0), |c| &mut c.law.max_step_s),
+    double("reset_after_s", "s", "A longer gap between steps re-initialises the observers (current kept); also the stamp-glitch threshold; <= max_step_s.", Range::float(1e-3, 60.0), |c| &mut c.reset_after_s),
+    double("input_timeout_s", "s", "Older heading, velocity or position stop the references; a stamp this far back means the source restarted.", Range::float(1e-3, 3600.0), |c| &mut c.input_timeout_s),
+    section(
+        "Lifecycle",
+        ParamSpec {
+            name: AUTOSTART,
+            unit: "",
+            description: "Configure and activate at start; false: wait unconfigured for lifecycle change_state.",
+            range: Range::None,
+            read_only: true,
+            section: None,
+            slot: Slot::Bool(|c| &mut c.autostart),
+        },
+    ),
+];
+
+/// The comment at the head of `msg_config/guidance_node.yaml`.
+const PARAMS_FILE_HEADER: &str = "\
+Parameters of guidance_node (node `los_guidance`): the paper's Section VI
+values. They equal the built-in defaults, so a bare start behaves the same.
+Units in brackets and in the names; frames: local NED (x North, y East).
+Generated from the node's parameter table (`adaptive_los params-file guidance`);
+`guidance_node --help` and `describe_parameters` say the same.
+
+  ros2 run adaptive_los guidance_node --ros-args --params-file guidance_node.yaml
+  guidance_node --ros-args --params-file msg_config/guidance_node.yaml
+";
 
 impl GuidanceConfig {
-    fn double_mut(&mut self, name: &str) -> Option<&mut f64> {
-        let l = &mut self.law;
-        Some(match name {
-            "lookahead_m" => &mut l.lookahead_m,
-            "virtual_speed_m_s" => &mut l.virtual_speed_m_s,
-            "kx" => &mut l.kx,
-            "k1" => &mut l.k1,
-            "k2" => &mut l.k2,
-            "k3" => &mut l.k3,
-            "k4" => &mut l.k4,
-            "theta_y_bound_m_s" => &mut l.theta_y_bound_m_s,
-            "alpha_sat" => &mut l.alpha_sat,
-            "s_max" => &mut l.s_max,
-            "epsilon_m_s" => &mut l.epsilon_m_s,
-            "u_rd_min_m_s" => l.u_rd_min_m_s.get_or_insert(0.0),
-            "u_rd_max_m_s" => l.u_rd_max_m_s.get_or_insert(f64::INFINITY),
-            "max_relative_speed_m_s" => &mut l.max_relative_speed_m_s,
-            "max_step_s" => &mut l.max_step_s,
-            "input_timeout_s" => &mut self.input_timeout_s,
-            "max_position_m" => &mut self.max_position_m,
-            "reset_after_s" => &mut self.reset_after_s,
-            _ => return None,
-        })
-    }
-
-    /// Every parameter with its current value, for declaration.
-    pub fn declarations(&self) -> Vec<(&'static str, ParamValue)> {
-        let mut c = self.clone();
-        let mut out: Vec<_> = DOUBLE_PARAMS
-            .iter()
-            .map(|&n| {
-                (
-                    n,
-                    ParamValue::Double(c.double_mut(n).map_or(f64::NAN, |v| *v)),
-                )
-            })
-            .collect();
-        out.push((
-            WAYPOINTS,
-            ParamValue::DoubleArray(self.waypoints_ne.clone()),
-        ));
-        out.push((LAW, ParamValue::String(self.law_kind.to_string())));
-        out
+    /// The node's parameter file with every default (what
+    /// `msg_config/guidance_node.yaml` holds).
+    pub fn params_file() -> String {
+        render_params_file::<Self>(PARAMS_FILE_HEADER, "los_guidance")
     }
 
     /// The law this configuration asks for, on its path, with zero state.
@@ -140,52 +201,17 @@ impl GuidanceConfig {
             WaypointPath::from_flat(&self.waypoints_ne)?,
         )
     }
+}
 
-    /// This configuration with one parameter changed, if the result is valid.
-    ///
-    /// # Errors
-    /// A reason for the user: wrong type, unknown name, or the first check of
-    /// the whole configuration that fails (so cross-field rules such as the
-    /// Hurwitz condition (41) are checked too).
-    pub fn with(&self, name: &str, value: &ParamValue) -> Result<Self, ParamError> {
-        let mut next = self.clone();
-        next.assign(name, value)?;
-        next.validate()?;
-        Ok(next)
+impl ParamTable for GuidanceConfig {
+    fn specs() -> &'static [ParamSpec<Self>] {
+        SPECS
     }
 
-    /// Sets one parameter after checking only its type; call
-    /// [`validate`](Self::validate) once all are set (start-up overrides are
-    /// only valid together).
-    ///
-    /// # Errors
-    /// Unknown name or wrong type.
-    pub fn assign(&mut self, name: &str, value: &ParamValue) -> Result<(), ParamError> {
-        let next = self;
-        if name == LAW {
-            next.law_kind = value
-                .as_str()
-                .ok_or_else(|| {
-                    ParamError::wrong_type(LAW, "a string: adaptive, los, ilos or alos")
-                })?
-                .parse()?;
-        } else if name == WAYPOINTS {
-            next.waypoints_ne = value.as_f64_array().ok_or_else(|| {
-                ParamError::wrong_type(WAYPOINTS, "a double array [n0, e0, n1, e1, ...]")
-            })?;
-        } else if let Some(slot) = next.double_mut(name) {
-            *slot = value
-                .as_f64()
-                .ok_or_else(|| ParamError::not_a_double(name, value))?;
-        } else {
-            return Err(ParamError::Unknown(name.to_string()));
-        }
-        Ok(())
-    }
-
-    /// # Errors
-    /// The first invalid value, as a sentence.
-    pub fn validate(&self) -> Result<(), ParamError> {
+    /// The rules beyond each parameter's own range: the law's (the
+    /// Hurwitz condition (41), u_rd limits in order), a valid path inside
+    /// `max_position_m`, and `reset_after_s <= max_step_s`.
+    fn validate(&self) -> Result<(), ParamError> {
         self.law.validate()?;
         WaypointPath::from_flat(&self.waypoints_ne)?;
         if !(self.input_timeout_s.is_finite() && self.input_timeout_s > 0.0) {

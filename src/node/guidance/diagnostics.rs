@@ -2,7 +2,7 @@
 //! report published on `/diagnostics` (level, one line, every value).
 
 use super::inputs::{DropReason, Input, FROZEN_POSITION_MIN_SPEED_M_S};
-use super::GuidanceNode;
+use super::{Activation, GuidanceNode};
 use crate::node::{Level, Report};
 
 /// Counters that the diagnostics report "since the previous report".
@@ -98,6 +98,16 @@ impl GuidanceNode {
         // Every problem with its level; the report takes the worst level and
         // lists them all.
         let mut problems: Vec<(Level, String)> = Vec::new();
+        if self.activation != Activation::Active {
+            // Commanded, not a fault: the level is set by the other problems.
+            problems.push((
+                Level::Ok,
+                format!(
+                    "{}: publishing no references (lifecycle)",
+                    self.activation.label()
+                ),
+            ));
+        }
         if !missing.is_empty() {
             problems.push((Level::Stale, format!("waiting for {}", missing.join(", "))));
         }
@@ -190,6 +200,9 @@ impl GuidanceNode {
                     .to_string(),
             ));
         }
+        // The "waiting for" entry is the one problem above OK.
+        let only_waiting =
+            !missing.is_empty() && problems.iter().filter(|(l, _)| *l != Level::Ok).count() == 1;
         let (level, message) = match problems.iter().map(|(l, _)| *l).max() {
             Some(level) => (
                 level,
@@ -270,10 +283,12 @@ impl GuidanceNode {
         kv("internal_errors", c.internal.to_string());
         kv("converged", converged.to_string());
         kv("law", self.config.law_kind.to_string());
+        kv("lifecycle_state", self.activation.label().to_string());
         Report {
             level,
             message,
             values,
+            only_waiting,
         }
     }
 }

@@ -2,6 +2,7 @@
 //! message produced none, and what it did on its own.
 
 use super::inputs::{Dropped, Input};
+use super::Activation;
 
 /// Why a position message produced no references.
 #[derive(Debug, Clone, PartialEq)]
@@ -21,6 +22,9 @@ pub enum NoStep {
     /// The law produced a non-finite output (a bug, never observed); the
     /// output is not published and the law is reset. Counted.
     Internal(String),
+    /// The node is not active (lifecycle): inputs are checked and kept,
+    /// no references are produced.
+    Inactive(Activation),
 }
 
 /// Something the node did on its own that a human should hear about (the
@@ -44,6 +48,14 @@ pub enum NodeEvent {
     },
     /// The law produced a non-finite output and was reset.
     Internal(String),
+    /// The first step after an activation: the particle restarted abeam
+    /// the vessel.
+    Resumed {
+        /// Arc length of the particle from the first waypoint, m.
+        along_m: f64,
+        /// Its segment (0 is the first).
+        segment: usize,
+    },
 }
 
 impl std::fmt::Display for NodeEvent {
@@ -58,6 +70,10 @@ impl std::fmt::Display for NodeEvent {
                 "resumed after {gap_s:.3} s without a guidance step: observers re-initialised, current estimate kept"
             ),
             NodeEvent::Internal(what) => write!(f, "internal error: {what}; guidance reset"),
+            NodeEvent::Resumed { along_m, segment } => write!(
+                f,
+                "activated: particle restarts abeam the vessel, {along_m:.1} m along the path (segment {segment}); learned state kept"
+            ),
         }
     }
 }

@@ -10,20 +10,46 @@ pub mod diagnostics;
 pub mod events;
 pub mod inputs;
 
-pub use config::{GuidanceConfig, LAW, WAYPOINTS};
+pub use config::{GuidanceConfig, AUTOSTART, LAW, WAYPOINTS};
 pub use events::{NoStep, NodeEvent};
 pub use inputs::{DropReason, Dropped, Input, RelativeVelocity, FROZEN_POSITION_MIN_SPEED_M_S};
 
 use adaptive_los_core::{
-    AnyLaw, AnyOutput, GuidanceError, GuidanceLaw, LawKind, Measurement, PointNed,
+    AnyLaw, AnyOutput, GuidanceError, GuidanceLaw, LawKind, Measurement, PointNed, WaypointPath,
 };
 
-use crate::param::{ParamError, ParamValue};
+use crate::param::{ParamError, ParamTable, ParamValue};
 use diagnostics::Counters;
 use inputs::{Received, StampVerdict, Stamped};
 
 /// Most events kept between two [`GuidanceNode::take_events`] calls.
 const MAX_EVENTS: usize = 16;
+
+/// Where the node is in its managed lifecycle (rcl's primary states; the
+/// shell runs the state machine and calls the transitions). Only an active
+/// node publishes references; every state keeps checking, counting and
+/// ageing the inputs, so diagnostics stay true and activation can steer at
+/// once.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Activation {
+    /// No law state: cleaned up, or never configured.
+    Unconfigured,
+    /// Configured, not steering: the law keeps what it learned.
+    Inactive,
+    /// Steering: one law step per position message.
+    Active,
+}
+
+impl Activation {
+    /// rcl's label of the state.
+    pub fn label(self) -> &'static str {
+        match self {
+            Activation::Unconfigured => "unconfigured",
+            Activation::Inactive => "inactive",
+            Activation::Active => "active",
+        }
+    }
+}
 
 /// The guidance node's state between messages.
 #[derive(Debug, Clone)]
@@ -40,6 +66,11 @@ pub struct GuidanceNode {
     /// Latest position that produced a step: dt and the stamp checks are
     /// relative to it.
     last_step: Option<Stamped>,
+    activation: Activation,
+    /// The law has state from a step since it was built or reset.
+    law_started: bool,
+    /// The next step is the first after an activation.
+    resume: bool,
     last: Option<AnyOutput>,
     last_drop: Option<Dropped>,
     events: Vec<NodeEvent>,
@@ -50,11 +81,24 @@ pub struct GuidanceNode {
 }
 
 impl GuidanceNode {
-    /// A node with a valid configuration.
+    /// An active node with a valid configuration (what an unmanaged node,
+    /// a test or the demo wants: it steers from the first message).
     ///
     /// # Errors
     /// The configuration is invalid.
     pub fn new(config: GuidanceConfig) -> Result<Self, ParamError> {
+        let mut node = Self::unconfigured(config)?;
+        node.configure();
+        node.activate();
+        Ok(node)
+    }
+
+    /// A node in the lifecycle's first state, unconfigured: it checks and
+    /// ages inputs but steers only once configured and activated.
+    ///
+    /// # Errors
+    /// The configuration is invalid.
+    pub fn unconfigured(config: GuidanceConfig) -> Result<Self, ParamError> {
         config.validate()?;
         let law = config.build_law()?;
         Ok(Self {
@@ -65,6 +109,9 @@ impl GuidanceNode {
             position: None,
             position_same_since_s: 0.0,
             last_step: None,
+            activation: Activation::Unconfigured,
+            law_started: false,
+            resume: false,
             last: None,
             last_drop: None,
             events: Vec::new(),
@@ -80,24 +127,82 @@ impl GuidanceNode {
         &self.config
     }
 
-    /// Applies one parameter (already validated with [`GuidanceConfig::with`]
-    /// or validated here). A new waypoint list restarts the particle at its
-    /// first waypoint on the next step; gains apply on the next step.
+    /// The lifecycle state.
+    pub fn activation(&self) -> Activation {
+        self.activation
+    }
+
+    /// Transition `configure` (unconfigured to inactive): a law from the
+    /// parameters in force, with nothing learned.
+    pub fn configure(&mut self) {
+        self.forget();
+        self.activation = Activation::Inactive;
+    }
+
+    /// Transition `activate` (inactive to active). The first step after it
+    /// restarts the particle at the path point nearest the vessel and keeps
+    /// what the law learned ([`GuidanceLaw::resume_at`]); on a law that
+    /// never stepped it is an ordinary first step.
+    pub fn activate(&mut self) {
+        self.resume = self.law_started;
+        self.activation = Activation::Active;
+    }
+
+    /// Transition `deactivate` (active to inactive): no references until
+    /// the next activation; the law keeps its state, nothing is integrated
+    /// across the pause.
+    pub fn deactivate(&mut self) {
+        self.last_step = None;
+        self.activation = Activation::Inactive;
+    }
+
+    /// Transition `cleanup` (inactive to unconfigured): everything the law
+    /// learned is forgotten.
+    pub fn cleanup(&mut self) {
+        self.forget();
+        self.activation = Activation::Unconfigured;
+    }
+
+    /// The law as the parameters build it, with no state.
+    fn forget(&mut self) {
+        self.law.reset();
+        self.law_started = false;
+        self.resume = false;
+        self.last_step = None;
+        self.last = None;
+    }
+
+    /// Applies one parameter (validated here). A new waypoint list restarts
+    /// the particle at its first waypoint on the next step; gains apply on
+    /// the next step.
     ///
     /// # Errors
     /// The reason the value is rejected; nothing changes then.
     pub fn set_param(&mut self, name: &str, value: &ParamValue) -> Result<(), ParamError> {
-        let next = self.config.with(name, value)?;
+        self.set_params(&[(name.to_string(), value.clone())])
+    }
+
+    /// Applies several parameters as one change, checked on the combined
+    /// configuration: all are taken or none.
+    ///
+    /// # Errors
+    /// The reason the change is rejected; nothing changes then.
+    pub fn set_params(&mut self, changes: &[(String, ParamValue)]) -> Result<(), ParamError> {
+        let next = self.config.with_all(changes)?;
         let new_path = next.waypoints_ne != self.config.waypoints_ne;
         let restart = next.law_kind != self.config.law_kind || new_path;
+        // Build what can fail before anything changes.
+        let path = if new_path {
+            Some(WaypointPath::from_flat(&next.waypoints_ne)?)
+        } else {
+            None
+        };
         match &mut self.law {
             // The paper's law takes new gains without losing its estimate.
             AnyLaw::Adaptive(l) if next.law_kind == LawKind::Adaptive => {
                 l.set_params(next.law)?;
-                if new_path {
-                    l.set_path(adaptive_los_core::WaypointPath::from_flat(
-                        &next.waypoints_ne,
-                    )?);
+                if let Some(path) = path {
+                    l.set_path(path);
                 }
             }
             // The comparison laws are rebuilt (their states restart).
@@ -231,6 +336,10 @@ impl GuidanceNode {
     ) -> Result<AnyOutput, NoStep> {
         inputs::check_position(stamp_s, position_ned, self.config.max_position_m)
             .map_err(|d| self.drop_input(d))?;
+        if self.activation != Activation::Active {
+            self.record_position(position_ned, now_s);
+            return Err(NoStep::Inactive(self.activation));
+        }
         if let Some(prev) = self.last_step {
             let c = &self.config;
             match inputs::classify_stamp(prev, stamp_s, now_s, c.input_timeout_s, c.reset_after_s) {
@@ -243,18 +352,13 @@ impl GuidanceNode {
                     });
                     self.counters.restarts += 1;
                     self.law.reset();
+                    self.law_started = false;
                     self.last_step = None;
                 }
                 StampVerdict::Drop(d) => return Err(self.drop_input(d)),
             }
         }
-        if self.position.is_none_or(|p| p.value != position_ned) {
-            self.position_same_since_s = now_s;
-        }
-        self.position = Some(Received {
-            value: position_ned,
-            at_s: now_s,
-        });
+        self.record_position(position_ned, now_s);
 
         let heading_rad = self.fresh(self.heading, Input::Heading, now_s)?;
         let v = self.fresh(self.velocity, Input::RelativeVelocity, now_s)?;
@@ -267,6 +371,8 @@ impl GuidanceNode {
         let dt_s = self.last_step.map(|prev| stamp_s - prev.stamp_s);
         let gap_s = dt_s.filter(|dt| *dt > self.config.reset_after_s);
         let result = match (dt_s, gap_s) {
+            // First step after an activation: wherever the vessel is now.
+            _ if self.resume => self.law.resume_at(&meas),
             // First step: the particle starts at the first waypoint; dt is
             // only validated.
             (None, _) => self.law.step(&meas, self.config.law.max_step_s),
@@ -276,6 +382,14 @@ impl GuidanceNode {
             (Some(dt_s), None) => self.law.step(&meas, dt_s),
         };
         let out = match result {
+            Ok(out) if self.resume => {
+                self.resume = false;
+                self.event(NodeEvent::Resumed {
+                    along_m: out.time_s * self.config.law.virtual_speed_m_s,
+                    segment: out.segment,
+                });
+                out
+            }
             Ok(out) => {
                 if let Some(gap_s) = gap_s {
                     self.counters.gap_resumes += 1;
@@ -308,12 +422,26 @@ impl GuidanceNode {
             stamp_s,
             at_s: now_s,
         });
+        self.law_started = true;
         Ok(out)
+    }
+
+    /// Keeps a position that passed its checks (its age, and how long it
+    /// has not changed).
+    fn record_position(&mut self, position_ned: PointNed, now_s: f64) {
+        if self.position.is_none_or(|p| p.value != position_ned) {
+            self.position_same_since_s = now_s;
+        }
+        self.position = Some(Received {
+            value: position_ned,
+            at_s: now_s,
+        });
     }
 
     fn internal(&mut self, what: String) -> NoStep {
         self.counters.internal += 1;
         self.law.reset();
+        self.law_started = false;
         self.last_step = None;
         self.event(NodeEvent::Internal(what.clone()));
         NoStep::Internal(what)

@@ -1,10 +1,12 @@
-//! The sim node's parameters: one table of names and slots, and the checks
-//! of the whole configuration.
+//! The sim node's parameters: one table (name, unit, description, range,
+//! slot), the single source of truth of the declarations, the parameter
+//! file `msg_config/vessel_sim_node.yaml`, `describe_parameters` and
+//! `--help`, and the checks of the whole configuration.
 
 use adaptive_los_core::{AutopilotParams, VesselMode};
 
-use super::faults::FaultConfig;
-use crate::param::{ParamError, ParamValue};
+use super::faults::{FaultConfig, StuckSensor, MAX_DELAY_S};
+use crate::param::{render_params_file, ParamError, ParamSpec, ParamTable, Range, Slot};
 use crate::sim::CurrentSpec;
 
 /// Everything the sim node can be told through parameters.
@@ -59,177 +61,182 @@ impl Default for SimConfig {
     }
 }
 
-const DOUBLES: &[&str] = &[
-    "rate_hz",
-    "time_scale",
-    "current_speed_m_s",
-    "current_direction_deg",
-    "start_north_m",
-    "start_east_m",
-    "start_heading_deg",
-    "start_surge_m_s",
-    "heading_natural_freq_rad_s",
-    "heading_damping",
-    "yaw_rate_max_rad_s",
-    "surge_time_constant_s",
-    "surge_accel_max_m_s2",
-    "position_noise_std_m",
-    "heading_noise_std_rad",
-    "velocity_noise_std_m_s",
-    "wait_for_guidance_s",
-    "drop_probability",
-    "latency_s",
-    "jitter_s",
-    "stuck_after_s",
-    "nan_burst_period_s",
-    "heading_step_rad",
-    "heading_step_at_s",
-    "heading_step_duration_s",
+/// A double parameter of the table.
+const fn double(
+    name: &'static str,
+    unit: &'static str,
+    description: &'static str,
+    range: Range,
+    slot: fn(&mut SimConfig) -> &mut f64,
+) -> ParamSpec<SimConfig> {
+    ParamSpec {
+        name,
+        unit,
+        description,
+        range,
+        read_only: false,
+        section: None,
+        slot: Slot::Double(slot),
+    }
+}
+
+/// A parameter read only at start.
+const fn start_only(spec: ParamSpec<SimConfig>) -> ParamSpec<SimConfig> {
+    ParamSpec {
+        read_only: true,
+        ..spec
+    }
+}
+
+/// The first parameter of a group of the parameter file.
+const fn section(title: &'static str, spec: ParamSpec<SimConfig>) -> ParamSpec<SimConfig> {
+    ParamSpec {
+        section: Some(title),
+        ..spec
+    }
+}
+
+/// An integer parameter of the table.
+const fn integer(
+    name: &'static str,
+    description: &'static str,
+    range: Range,
+    slot: fn(&mut SimConfig) -> &mut i64,
+) -> ParamSpec<SimConfig> {
+    ParamSpec {
+        name,
+        unit: "",
+        description,
+        range,
+        read_only: false,
+        section: None,
+        slot: Slot::Integer(slot),
+    }
+}
+
+const NOISE: Range = Range::float(0.0, 100.0);
+const DELAY: Range = Range::float(0.0, MAX_DELAY_S);
+const TIME: Range = Range::float(0.0, 1e6);
+
+static SPECS: &[ParamSpec<SimConfig>] = &[
+    section(
+        "Timing",
+        start_only(double("rate_hz", "Hz", "Publications per simulated second.", Range::float(0.1, 1000.0), |c| &mut c.rate_hz)),
+    ),
+    start_only(double("time_scale", "", "Simulated seconds per wall second; != 1 publishes /clock.", Range::float(1e-3, 1000.0), |c| &mut c.time_scale)),
+    ParamSpec {
+        name: "publish_clock",
+        unit: "",
+        description: "Publish /clock also at time_scale 1.",
+        range: Range::None,
+        read_only: false,
+        section: None,
+        slot: Slot::Bool(|c| &mut c.publish_clock),
+    },
+    start_only(double("wait_for_guidance_s", "s", "Hold t = 0 until a guidance node matches, at most this long (wall time).", Range::float(0.0, 3600.0), |c| &mut c.wait_for_guidance_s)),
+    section(
+        "Current and start",
+        double("current_speed_m_s", "m/s", "Current speed Uc.", Range::float(0.0, 20.0), |c| &mut c.current.speed_m_s),
+    ),
+    double("current_direction_deg", "deg", "Current direction beta_c, flowing toward, clockwise from North.", Range::float(-360.0, 360.0), |c| &mut c.current.direction_deg),
+    start_only(double("start_north_m", "m", "Start position North.", Range::float(-1e7, 1e7), |c| &mut c.start[0])),
+    start_only(double("start_east_m", "m", "Start position East.", Range::float(-1e7, 1e7), |c| &mut c.start[1])),
+    start_only(double("start_heading_deg", "deg", "Start heading, clockwise from North.", Range::float(-360.0, 360.0), |c| &mut c.start[2])),
+    start_only(double("start_surge_m_s", "m/s", "Start relative surge speed ur.", Range::float(-30.0, 30.0), |c| &mut c.start[3])),
+    section(
+        "Vessel and autopilot",
+        ParamSpec {
+            name: "vessel_mode",
+            unit: "",
+            description: "autopilot (lags the references) or ideal (psi = psi_d, ur = u_rd at once, Remark 1).",
+            range: Range::None,
+            read_only: false,
+            section: None,
+            slot: Slot::Choice {
+                choices: &["autopilot", "ideal"],
+                get: |c| c.vessel_mode.clone(),
+                set: |c, s| {
+                    c.vessel_mode = s.to_string();
+                    Ok(())
+                },
+            },
+        },
+    ),
+    double("heading_natural_freq_rad_s", "rad/s", "Natural frequency omega_n of the heading response.", Range::float(1e-3, 100.0), |c| &mut c.autopilot.heading_natural_freq_rad_s),
+    double("heading_damping", "", "Damping ratio zeta of the heading response.", Range::float(1e-3, 100.0), |c| &mut c.autopilot.heading_damping),
+    double("yaw_rate_max_rad_s", "rad/s", "Yaw-rate limit.", Range::float(1e-3, 10.0), |c| &mut c.autopilot.yaw_rate_max_rad_s),
+    double("surge_time_constant_s", "s", "Time constant T of the surge response.", Range::float(1e-3, 1000.0), |c| &mut c.autopilot.surge_time_constant_s),
+    double("surge_accel_max_m_s2", "m/s^2", "Surge acceleration limit.", Range::float(1e-3, 100.0), |c| &mut c.autopilot.surge_accel_max_m_s2),
+    section(
+        "Sensor noise (Gaussian, 0 = off)",
+        double("position_noise_std_m", "m", "Standard deviation of the position noise.", NOISE, |c| &mut c.noise_std[0]),
+    ),
+    double("heading_noise_std_rad", "rad", "Standard deviation of the heading noise.", Range::float(0.0, 3.2), |c| &mut c.noise_std[1]),
+    double("velocity_noise_std_m_s", "m/s", "Standard deviation of the ur and vr noise.", NOISE, |c| &mut c.noise_std[2]),
+    start_only(integer("noise_seed", "Seed of the noise generator.", Range::None, |c| &mut c.noise_seed)),
+    section(
+        "Fault injection (all off by default; times are simulated seconds)",
+        double("drop_probability", "", "Each tick's sample set (heading, velocity, position) is not published.", Range::float(0.0, 1.0), |c| &mut c.faults.drop_probability),
+    ),
+    double("latency_s", "s", "Added delay of every sample set.", DELAY, |c| &mut c.faults.latency_s),
+    double("jitter_s", "s", "Plus a uniform delay in [0, jitter_s]; order is kept.", DELAY, |c| &mut c.faults.jitter_s),
+    ParamSpec {
+        name: "stuck_sensor",
+        unit: "",
+        description: "This sensor repeats its value from stuck_after_s on (stamps still advance).",
+        range: Range::None,
+        read_only: false,
+        section: None,
+        slot: Slot::Choice {
+            choices: &["none", "position", "heading", "velocity"],
+            get: |c| c.faults.stuck_sensor.to_string(),
+            set: |c, s| {
+                c.faults.stuck_sensor = s.parse::<StuckSensor>()?;
+                Ok(())
+            },
+        },
+    },
+    double("stuck_after_s", "s", "When the stuck sensor freezes.", TIME, |c| &mut c.faults.stuck_after_s),
+    double("nan_burst_period_s", "s", "Every period (0 = never) a burst of NaN in every field ...", TIME, |c| &mut c.faults.nan_burst_period_s),
+    integer("nan_burst_length", "... lasting this many sample sets.", Range::integer(1, 1_000_000), |c| &mut c.faults.nan_burst_length),
+    double("heading_step_rad", "rad", "Compass glitch: added to the heading (0 = never) ...", Range::float(-10.0, 10.0), |c| &mut c.faults.heading_step_rad),
+    double("heading_step_at_s", "s", "... from this time ...", TIME, |c| &mut c.faults.heading_step_at_s),
+    double("heading_step_duration_s", "s", "... for this long.", Range::float(1e-3, 1e6), |c| &mut c.faults.heading_step_duration_s),
+    integer("fault_seed", "Seed of the drop and jitter draws.", Range::None, |c| &mut c.faults.seed),
 ];
 
-impl SimConfig {
-    fn double_mut(&mut self, name: &str) -> Option<&mut f64> {
-        let a = &mut self.autopilot;
-        Some(match name {
-            "rate_hz" => &mut self.rate_hz,
-            "time_scale" => &mut self.time_scale,
-            "current_speed_m_s" => &mut self.current.speed_m_s,
-            "current_direction_deg" => &mut self.current.direction_deg,
-            "start_north_m" => &mut self.start[0],
-            "start_east_m" => &mut self.start[1],
-            "start_heading_deg" => &mut self.start[2],
-            "start_surge_m_s" => &mut self.start[3],
-            "heading_natural_freq_rad_s" => &mut a.heading_natural_freq_rad_s,
-            "heading_damping" => &mut a.heading_damping,
-            "yaw_rate_max_rad_s" => &mut a.yaw_rate_max_rad_s,
-            "surge_time_constant_s" => &mut a.surge_time_constant_s,
-            "surge_accel_max_m_s2" => &mut a.surge_accel_max_m_s2,
-            "position_noise_std_m" => &mut self.noise_std[0],
-            "heading_noise_std_rad" => &mut self.noise_std[1],
-            "velocity_noise_std_m_s" => &mut self.noise_std[2],
-            "wait_for_guidance_s" => &mut self.wait_for_guidance_s,
-            "drop_probability" => &mut self.faults.drop_probability,
-            "latency_s" => &mut self.faults.latency_s,
-            "jitter_s" => &mut self.faults.jitter_s,
-            "stuck_after_s" => &mut self.faults.stuck_after_s,
-            "nan_burst_period_s" => &mut self.faults.nan_burst_period_s,
-            "heading_step_rad" => &mut self.faults.heading_step_rad,
-            "heading_step_at_s" => &mut self.faults.heading_step_at_s,
-            "heading_step_duration_s" => &mut self.faults.heading_step_duration_s,
-            _ => return None,
-        })
+impl ParamTable for SimConfig {
+    fn specs() -> &'static [ParamSpec<Self>] {
+        SPECS
     }
 
-    /// Every parameter with its current value, for declaration.
-    pub fn declarations(&self) -> Vec<(&'static str, ParamValue)> {
-        let mut c = self.clone();
-        let mut out: Vec<_> = DOUBLES
-            .iter()
-            .map(|&n| {
-                (
-                    n,
-                    ParamValue::Double(c.double_mut(n).map_or(f64::NAN, |v| *v)),
-                )
-            })
-            .collect();
-        out.push(("vessel_mode", ParamValue::String(self.vessel_mode.clone())));
-        out.push(("noise_seed", ParamValue::Integer(self.noise_seed)));
-        out.push(("publish_clock", ParamValue::Bool(self.publish_clock)));
-        out.push((
-            "stuck_sensor",
-            ParamValue::String(self.faults.stuck_sensor.to_string()),
-        ));
-        out.push((
-            "nan_burst_length",
-            ParamValue::Integer(self.faults.nan_burst_length),
-        ));
-        out.push(("fault_seed", ParamValue::Integer(self.faults.seed)));
-        out
-    }
-
-    /// This configuration with one parameter changed, if valid.
-    ///
-    /// # Errors
-    /// A reason for the user.
-    pub fn with(&self, name: &str, value: &ParamValue) -> Result<Self, ParamError> {
-        let mut next = self.clone();
-        next.assign(name, value)?;
-        next.validate()?;
-        Ok(next)
-    }
-
-    /// Sets one parameter after checking only its type; call
-    /// [`validate`](Self::validate) once all are set (start-up overrides are
-    /// only valid together).
-    ///
-    /// # Errors
-    /// Unknown name or wrong type.
-    pub fn assign(&mut self, name: &str, value: &ParamValue) -> Result<(), ParamError> {
-        let next = self;
-        let wrong = |expected: &str| ParamError::wrong_type(name, expected);
-        match name {
-            "vessel_mode" => {
-                next.vessel_mode = value.as_str().ok_or_else(|| wrong("a string"))?.to_string()
-            }
-            "publish_clock" => {
-                next.publish_clock = value.as_bool().ok_or_else(|| wrong("a bool"))?
-            }
-            "noise_seed" => next.noise_seed = value.as_i64().ok_or_else(|| wrong("an integer"))?,
-            "stuck_sensor" => {
-                next.faults.stuck_sensor = value
-                    .as_str()
-                    .ok_or_else(|| wrong("a string: none, position, heading or velocity"))?
-                    .parse()?
-            }
-            "nan_burst_length" => {
-                next.faults.nan_burst_length = value.as_i64().ok_or_else(|| wrong("an integer"))?
-            }
-            "fault_seed" => next.faults.seed = value.as_i64().ok_or_else(|| wrong("an integer"))?,
-            _ => {
-                let slot = next
-                    .double_mut(name)
-                    .ok_or_else(|| ParamError::Unknown(name.to_string()))?;
-                *slot = value
-                    .as_f64()
-                    .ok_or_else(|| ParamError::not_a_double(name, value))?;
-            }
-        }
-        Ok(())
-    }
-
-    /// # Errors
-    /// The first invalid value, as a sentence.
-    pub fn validate(&self) -> Result<(), ParamError> {
-        let invalid = |reason: String| Err(ParamError::Invalid(reason));
-        let mut c = self.clone();
-        for &n in DOUBLES {
-            let v = c.double_mut(n).map_or(f64::NAN, |v| *v);
-            if !v.is_finite() {
-                return invalid(format!("{n} = {v} must be finite"));
-            }
-        }
-        if self.rate_hz <= 0.0 || self.rate_hz > 1000.0 {
-            return invalid(format!("rate_hz = {} must be in (0, 1000]", self.rate_hz));
-        }
-        if self.time_scale <= 0.0 || self.time_scale > 1000.0 {
-            return invalid(format!(
-                "time_scale = {} must be in (0, 1000]",
-                self.time_scale
-            ));
-        }
-        if self.current.speed_m_s < 0.0 {
-            return invalid("current_speed_m_s must be >= 0".to_string());
-        }
-        if self.wait_for_guidance_s < 0.0 {
-            return invalid("wait_for_guidance_s must be >= 0".to_string());
-        }
-        if self.noise_std.iter().any(|s| *s < 0.0) {
-            return invalid("noise standard deviations must be >= 0".to_string());
-        }
+    /// The rules beyond each parameter's own range: the autopilot's, the
+    /// faults', and a known vessel mode.
+    fn validate(&self) -> Result<(), ParamError> {
         self.autopilot.validate()?;
         self.faults.validate()?;
         self.mode()?;
         Ok(())
+    }
+}
+
+/// The comment at the head of `msg_config/vessel_sim_node.yaml`.
+const PARAMS_FILE_HEADER: &str = "\
+Parameters of vessel_sim_node (node `vessel_sim`): the paper's Section VI
+vessel and current, with an autopilot that lags the references. They equal
+the built-in defaults. Generated from the node's parameter table
+(`adaptive_los params-file vessel-sim`); `vessel_sim_node --help` and
+`describe_parameters` say the same.
+
+  ros2 run adaptive_los vessel_sim_node --ros-args --params-file vessel_sim_node.yaml
+  vessel_sim_node --ros-args --params-file msg_config/vessel_sim_node.yaml
+";
+
+impl SimConfig {
+    /// The node's parameter file with every default (what
+    /// `msg_config/vessel_sim_node.yaml` holds).
+    pub fn params_file() -> String {
+        render_params_file::<Self>(PARAMS_FILE_HEADER, "vessel_sim")
     }
 
     /// The vessel model `vessel_mode` names.

@@ -16,7 +16,7 @@ use rand::rngs::StdRng;
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
 
-use crate::param::{ParamError, ParamValue};
+use crate::param::{ParamError, ParamTable, ParamValue};
 use faults::{Delayed, FaultCounts, Faults};
 
 /// The simulated vessel between ticks.
@@ -73,7 +73,16 @@ impl SimNode {
     /// # Errors
     /// The reason the value is rejected; nothing changes then.
     pub fn set_param(&mut self, name: &str, value: &ParamValue) -> Result<(), ParamError> {
-        let next = self.config.with(name, value)?;
+        self.set_params(&[(name.to_string(), value.clone())])
+    }
+
+    /// Applies several parameters as one change, checked on the combined
+    /// configuration: all are taken or none.
+    ///
+    /// # Errors
+    /// The reason the change is rejected; nothing changes then.
+    pub fn set_params(&mut self, changes: &[(String, ParamValue)]) -> Result<(), ParamError> {
+        let next = self.config.with_all(changes)?;
         self.vessel.current_ned_m_s = next.current.velocity_ned_m_s();
         self.vessel.mode = next.mode()?;
         self.faults.set_config(next.faults);

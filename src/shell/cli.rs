@@ -1,0 +1,305 @@
+//! What a node binary does before it touches DDS: the ROS arguments, its
+//! own `--help` and `--version` (which print and exit before any socket
+//! exists), and the console: `RUST_LOG`, `--log-level` as `rcl` reads it,
+//! and two harmless upstream messages demoted to DEBUG.
+
+use std::io::Write as _;
+
+use log::{Level, LevelFilter, Log, Metadata, Record};
+
+use super::topics::{self, TopicSpec};
+use super::NodeError;
+use crate::param::{render_help, wrap_text, ParamTable, USE_SIM_TIME_DESCRIPTION};
+use crate::ros::RosArgs;
+
+/// Default `RUST_LOG` filter of the nodes: our events at INFO, the
+/// middleware's only when something is wrong.
+pub const DEFAULT_LOG_FILTER: &str = "info,rustdds=error,ros2_client=warn";
+
+/// What a node binary says about itself in `--help`.
+pub struct NodeHelp {
+    /// Binary name.
+    pub binary: &'static str,
+    /// Default node name.
+    pub node: &'static str,
+    /// One paragraph on what it does.
+    pub about: &'static str,
+    /// Its topics.
+    pub topics: &'static [TopicSpec],
+    /// Its services, one per line (besides the parameter services).
+    pub services: &'static str,
+}
+
+/// What the command line asks for.
+pub enum Start {
+    /// Help or version was printed: exit 0.
+    Printed,
+    /// Run the node.
+    Run(RosArgs),
+}
+
+const ROS_ARGS_HELP: &str = "\
+ROS arguments (after --ros-args, up to --):
+  -p, --param NAME:=VALUE        set a parameter (VALUE is YAML: 5.0, true, [1.0, 2.0], text)
+  --params-file FILE             parameters from a file (`node: ros__parameters:`, /** wildcards)
+  -r, --remap FROM:=TO           remap a topic name; -r __ns:=/boat7 sets the namespace,
+                                 -r __node:=NAME the node name
+  --log-level [LOGGER:=]LEVEL    debug, info, warn, error or fatal; LOGGER is the node's
+                                 (NAMESPACE.NODE, e.g. vessel.los_guidance), rustdds or ros2_client
+  --enable-rosout-logs, --disable-rosout-logs
+  accepted and ignored: --enable-/--disable-stdout-logs, --enable-/--disable-external-lib-logs,
+  --log-config-file FILE, --log-file-name NAME, -e/--enclave NAME
+
+Environment: ROS_DOMAIN_ID (default 0), ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST or
+ROS_LOCALHOST_ONLY=1 (loopback only), RUST_LOG (console filter).
+";
+
+/// The full `--help` text of a node whose configuration is `C`.
+pub fn help_text<C: ParamTable>(h: &NodeHelp) -> String {
+    let paragraph = |text: &str| wrap_text(text, 88).join("\n");
+    format!(
+        "{about}\n\n\
+         Usage: {binary} [-h | --help] [-V | --version] [--ros-args ROS_ARGUMENTS...]\n\n\
+         {ROS_ARGS_HELP}\n\
+         Topics (relative names resolve under the namespace, /vessel by default; node {node}):\n\
+         {topics}\n\
+         {services}\n\n\
+         Parameters (every one also in `describe_parameters`):\n{params}\
+         \x20 use_sim_time (bool; default false)\n      {USE_SIM_TIME_DESCRIPTION}\n",
+        about = paragraph(&format!(
+            "{} {}: {}",
+            h.binary,
+            env!("CARGO_PKG_VERSION"),
+            h.about
+        )),
+        binary = h.binary,
+        node = h.node,
+        topics = topics::help(h.topics),
+        services = paragraph(&format!("Services (under the node's name): {}", h.services)),
+        params = render_help::<C>(),
+    )
+}
+
+/// Parses the command line. `-h`/`--help` and `-V`/`--version` print and
+/// end the start (nothing else is created); any other program argument is
+/// an error.
+///
+/// # Errors
+/// Malformed ROS arguments, or an unknown program argument (exit code 2).
+pub fn parse<C: ParamTable, I: IntoIterator<Item = String>>(
+    argv: I,
+    help: &NodeHelp,
+    namespace: &str,
+) -> Result<Start, NodeError> {
+    let args = RosArgs::parse(argv, help.node, namespace)?;
+    // The first program argument decides: help, version, or an error.
+    if let Some(a) = args.rest.get(1) {
+        match a.as_str() {
+            "-h" | "--help" => {
+                print_stdout(&help_text::<C>(help));
+                return Ok(Start::Printed);
+            }
+            "-V" | "--version" => {
+                print_stdout(&format!("{} {}\n", help.binary, env!("CARGO_PKG_VERSION")));
+                return Ok(Start::Printed);
+            }
+            other => {
+                return Err(NodeError::Usage(format!(
+                    "unknown argument `{other}` (ROS arguments go after --ros-args; see --help)"
+                )))
+            }
+        }
+    }
+    Ok(Start::Run(args))
+}
+
+fn print_stdout(text: &str) {
+    // A closed pipe (`--help | head`) is not an error worth reporting.
+    let _ = std::io::stdout().write_all(text.as_bytes());
+}
+
+/// The log levels `--log-level` asked for.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct LogLevels {
+    /// The node's own level (`--log-level LEVEL` or `NODE_LOGGER:=LEVEL`):
+    /// the console filter of this program and what reaches `/rosout`.
+    pub node: Option<LevelFilter>,
+    /// Levels of the middleware's loggers (`rustdds`, `ros2_client`).
+    pub middleware: Vec<(&'static str, LevelFilter)>,
+}
+
+/// An `rcl` severity name as a `log` filter (`fatal` is an error: `log`
+/// has no higher level).
+fn level(name: &str) -> Option<LevelFilter> {
+    Some(match name.to_ascii_lowercase().as_str() {
+        "debug" => LevelFilter::Debug,
+        "info" => LevelFilter::Info,
+        "warn" | "warning" => LevelFilter::Warn,
+        "error" | "fatal" => LevelFilter::Error,
+        _ => return None,
+    })
+}
+
+/// Reads `--log-level` values (`info`, `vessel.los_guidance:=debug`,
+/// `rustdds:=warn`). Loggers this program does not have are ignored, as
+/// `rcl` ignores loggers that never log.
+///
+/// # Errors
+/// A level that is not debug, info, warn, error or fatal.
+pub fn log_levels(given: &[String], node_logger: &str) -> Result<LogLevels, NodeError> {
+    let mut out = LogLevels::default();
+    for g in given {
+        let (logger, lvl) = match g.split_once(":=") {
+            Some((l, v)) => (Some(l), v),
+            None => (None, g.as_str()),
+        };
+        let lvl = level(lvl).ok_or_else(|| {
+            NodeError::Usage(format!(
+                "--log-level {g}: the level must be debug, info, warn, error or fatal"
+            ))
+        })?;
+        match logger {
+            None => out.node = Some(lvl),
+            Some(l) if l == node_logger => out.node = Some(lvl),
+            Some("rustdds") => out.middleware.push(("rustdds", lvl)),
+            Some("ros2_client") => out.middleware.push(("ros2_client", lvl)),
+            Some(_) => {}
+        }
+    }
+    Ok(out)
+}
+
+/// The console filter: `RUST_LOG` or [`DEFAULT_LOG_FILTER`], then what
+/// `--log-level` asked for.
+pub fn filter_spec(levels: &LogLevels) -> String {
+    let mut spec = std::env::var("RUST_LOG").unwrap_or_else(|_| DEFAULT_LOG_FILTER.to_string());
+    if let Some(l) = levels.node {
+        for target in ["adaptive_los", "adaptive_los_core"] {
+            spec.push_str(&format!(",{target}={l}"));
+        }
+    }
+    for (target, l) in &levels.middleware {
+        spec.push_str(&format!(",{target}={l}"));
+    }
+    spec
+}
+
+/// Upstream messages that are normal for this product and demoted to
+/// DEBUG: (target, text the message contains). Each is explained in the
+/// README ("A quiet console").
+const HARMLESS: &[(&str, &str)] = &[
+    // ros2-client compares ROS_DISTRO with the distribution it was built
+    // for; a pure-Rust build has no ROS install, so nothing sets it.
+    ("ros2_client::distributions", "ROS_DISTRO is not set"),
+    // ros2-client's spinner reads /clock typed builtin_interfaces/Time,
+    // which no ROS publisher uses; our rosgraph_msgs/Clock endpoints on the
+    // same topic make RustDDS report the two local definitions. The bytes
+    // are the same (a Clock is one Time), and we read /clock ourselves.
+    (
+        "rustdds::discovery::discovery_db",
+        "Inconsistent topic update",
+    ),
+];
+
+/// Whether a record is one of [`HARMLESS`].
+pub fn is_harmless(target: &str, message: &str) -> bool {
+    HARMLESS.iter().any(|(t, text)| {
+        target.starts_with(t)
+            && message.contains(text)
+            && (!text.starts_with("Inconsistent")
+                || message.contains("Time_") && message.contains("Clock_"))
+    })
+}
+
+/// The console logger: `env_logger` with [`HARMLESS`] messages demoted.
+struct Quiet(env_logger::Logger);
+
+impl Log for Quiet {
+    fn enabled(&self, metadata: &Metadata<'_>) -> bool {
+        self.0.enabled(metadata)
+    }
+
+    fn log(&self, record: &Record<'_>) {
+        if record.level() <= Level::Info {
+            let text = record.args().to_string();
+            if is_harmless(record.target(), &text) {
+                let demoted = Metadata::builder()
+                    .level(Level::Debug)
+                    .target(record.target())
+                    .build();
+                if self.0.enabled(&demoted) {
+                    self.0.log(
+                        &Record::builder()
+                            .metadata(demoted)
+                            .args(format_args!("{text}"))
+                            .module_path(record.module_path())
+                            .file(record.file())
+                            .line(record.line())
+                            .build(),
+                    );
+                }
+                return;
+            }
+        }
+        self.0.log(record);
+    }
+
+    fn flush(&self) {
+        self.0.flush();
+    }
+}
+
+/// Installs the console logger (once; later calls keep the first).
+pub fn init_logging(levels: &LogLevels) {
+    let logger = env_logger::Builder::new()
+        .parse_filters(&filter_spec(levels))
+        .build();
+    let max = logger.filter();
+    if log::set_boxed_logger(Box::new(Quiet(logger))).is_ok() {
+        log::set_max_level(max);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn log_levels_as_rcl_reads_them() {
+        let l = log_levels(
+            &[
+                "warn".into(),
+                "vessel.los_guidance:=DEBUG".into(),
+                "rustdds:=info".into(),
+                "someone_else:=debug".into(),
+            ],
+            "vessel.los_guidance",
+        )
+        .unwrap();
+        assert_eq!(l.node, Some(LevelFilter::Debug));
+        assert_eq!(l.middleware, vec![("rustdds", LevelFilter::Info)]);
+        assert!(log_levels(&["loud".into()], "n").is_err());
+        assert_eq!(
+            log_levels(&["fatal".into()], "n").unwrap().node,
+            Some(LevelFilter::Error)
+        );
+    }
+
+    #[test]
+    fn only_the_known_messages_are_demoted() {
+        assert!(is_harmless(
+            "ros2_client::distributions",
+            "ROS_DISTRO is not set; ros2-client was built for 'jazzy'."
+        ));
+        assert!(is_harmless(
+            "rustdds::discovery::discovery_db",
+            "Inconsistent topic update from GUID: type was: \"builtin_interfaces::msg::dds_::Time_\" new type: \"rosgraph_msgs::msg::dds_::Clock_\""
+        ));
+        // Any other inconsistency is still an error on the console.
+        assert!(!is_harmless(
+            "rustdds::discovery::discovery_db",
+            "Inconsistent topic update from GUID: type was: \"std_msgs::msg::dds_::Float64_\" new type: \"std_msgs::msg::dds_::String_\""
+        ));
+        assert!(!is_harmless("adaptive_los::shell", "ROS_DISTRO is not set"));
+    }
+}
