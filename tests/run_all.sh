@@ -4,14 +4,17 @@
 #   ./tests/run_all.sh
 #
 # 1. Outside any network namespace (needs crates.io / PyPI): fetch crates,
-#    create the Python venvs .venv/jazzy and .venv/kilted if missing.
+#    create the Python venvs .venv/jazzy, .venv/kilted (rclpy) and
+#    .venv/colcon (colcon, colcon-ros-cargo, cargo-ament-build) if missing.
 # 2. Re-executes itself in a fresh private network namespace that has only a
 #    loopback interface, so no DDS traffic can leave this machine. As root:
 #    `unshare --net`; otherwise `unshare --user --map-root-user --net`.
 #    If PRIVATE_NET_INSIDE=1 is already set, it checks that only `lo`
 #    exists and does not nest.
 # 3. Inside: cargo test (all targets, then doc tests), cargo build --release
-#    of binaries and examples, and the rclpy smoke tests once per venv.
+#    of binaries and examples, the ROS package check (tests/colcon_package.sh:
+#    colcon build in a temporary workspace, ament index checks), and the
+#    rclpy tests once per venv.
 #
 # Ends with a summary line "run_all: N passed, N failed, N skipped" and exits
 # non-zero if anything failed.
@@ -59,6 +62,9 @@ if [[ "${PRIVATE_NET_INSIDE:-}" != 1 ]]; then
       create_venv "$d" || log "could not create .venv/$d (its tests will fail)"
     fi
   done
+
+  # colcon, colcon-ros-cargo and cargo-ament-build for the ROS package check.
+  "$ROOT/tests/colcon_package.sh" --install-tools || log "could not create .venv/colcon (the package check will fail)"
 
   log "entering a private network namespace"
 fi
@@ -119,6 +125,8 @@ run_step() {
 run_step cargo-test cargo cargo test --workspace --all-targets --no-fail-fast
 run_step cargo-doctest cargo cargo test --workspace --doc
 run_step cargo-build-release none cargo build --release --bins --examples
+# After the release build, whose artifacts the colcon build reuses.
+run_step colcon-package pytest "$ROOT/tests/colcon_package.sh"
 
 for d in $DISTROS; do
   if venv_ok "$d"; then
