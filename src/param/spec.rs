@@ -132,6 +132,64 @@ pub struct ParamSpec<C> {
     pub slot: Slot<C>,
 }
 
+impl<C> ParamSpec<C> {
+    /// A double parameter, settable at run time.
+    pub const fn double(
+        name: &'static str,
+        unit: &'static str,
+        description: &'static str,
+        range: Range,
+        slot: fn(&mut C) -> &mut f64,
+    ) -> Self {
+        Self::new(name, unit, description, range, Slot::Double(slot))
+    }
+
+    /// An integer parameter (dimensionless), settable at run time.
+    pub const fn integer(
+        name: &'static str,
+        description: &'static str,
+        range: Range,
+        slot: fn(&mut C) -> &mut i64,
+    ) -> Self {
+        Self::new(name, "", description, range, Slot::Integer(slot))
+    }
+
+    /// A parameter of any slot, settable at run time.
+    pub const fn new(
+        name: &'static str,
+        unit: &'static str,
+        description: &'static str,
+        range: Range,
+        slot: Slot<C>,
+    ) -> Self {
+        ParamSpec {
+            name,
+            unit,
+            description,
+            range,
+            read_only: false,
+            section: None,
+            slot,
+        }
+    }
+
+    /// The same, read at start-up only.
+    pub const fn start_only(self) -> Self {
+        ParamSpec {
+            read_only: true,
+            ..self
+        }
+    }
+
+    /// The same, heading a group `title` of the parameter file.
+    pub const fn first_of(self, title: &'static str) -> Self {
+        ParamSpec {
+            section: Some(title),
+            ..self
+        }
+    }
+}
+
 impl<C: Clone> ParamSpec<C> {
     /// The value in `c`.
     pub fn get(&self, c: &C) -> ParamValue {

@@ -115,3 +115,21 @@ where
         source,
     })
 }
+
+/// Sends `response` to request `id` of `server`; a failure is logged (the
+/// client times out and may retry), never fatal. `what` names the service
+/// in the log line, under node `fqn`.
+pub async fn reply<Req, Resp>(
+    server: &Server<Req, Resp>,
+    id: ros2_client::RmwRequestId,
+    response: Resp,
+    fqn: &str,
+    what: &str,
+) where
+    Req: ros2_client::Message + Clone + 'static,
+    Resp: ros2_client::Message + 'static,
+{
+    if let Err(e) = server.async_send_response(id, response).await {
+        log::warn!("{fqn}: {what} reply: {e}");
+    }
+}

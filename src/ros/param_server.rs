@@ -25,7 +25,7 @@ use ros2_client::rcl_interfaces::{
 };
 use ros2_client::{Node, Publisher, Server};
 
-use super::endpoints::create_server;
+use super::endpoints::{create_server, reply};
 use super::error::RosError;
 use super::msg::time_from_secs;
 use super::qos;
@@ -373,18 +373,14 @@ impl ParamServices {
                 r = get.select_next_some() => match r {
                     Ok((id, req)) => {
                         let values = p.raw_values(&req.names);
-                        if let Err(e) = self.get.async_send_response(id, GetParametersResponse { values }).await {
-                            warn("get_parameters reply", &e);
-                        }
+                        reply(&self.get, id, GetParametersResponse { values }, &fqn, "get_parameters").await;
                     }
                     Err(e) => warn("get_parameters request", &e),
                 },
                 r = get_types.select_next_some() => match r {
                     Ok((id, req)) => {
                         let values = p.type_codes(&req.names);
-                        if let Err(e) = self.get_types.async_send_response(id, GetParameterTypesResponse { values }).await {
-                            warn("get_parameter_types reply", &e);
-                        }
+                        reply(&self.get_types, id, GetParameterTypesResponse { values }, &fqn, "get_parameter_types").await;
                     }
                     Err(e) => warn("get_parameter_types request", &e),
                 },
@@ -395,9 +391,7 @@ impl ParamServices {
                             let change = [(raw_p.name.clone(), ParamValue::from(ros2_client::ParameterValue::from(raw_p.value)))];
                             result(p.set(&change, SetBy::Remote, now()))
                         }).collect();
-                        if let Err(e) = self.set.async_send_response(id, SetParametersResponse { results }).await {
-                            warn("set_parameters reply", &e);
-                        }
+                        reply(&self.set, id, SetParametersResponse { results }, &fqn, "set_parameters").await;
                     }
                     Err(e) => warn("set_parameters request", &e),
                 },
@@ -407,27 +401,21 @@ impl ParamServices {
                             .map(|raw_p| (raw_p.name, ParamValue::from(ros2_client::ParameterValue::from(raw_p.value))))
                             .collect();
                         let r = result(p.set(&changes, SetBy::Remote, now()));
-                        if let Err(e) = self.set_atomically.async_send_response(id, SetParametersAtomicallyResponse { result: r }).await {
-                            warn("set_parameters_atomically reply", &e);
-                        }
+                        reply(&self.set_atomically, id, SetParametersAtomicallyResponse { result: r }, &fqn, "set_parameters_atomically").await;
                     }
                     Err(e) => warn("set_parameters_atomically request", &e),
                 },
                 r = list.select_next_some() => match r {
                     Ok((id, req)) => {
                         let result = p.list(&req.prefixes, req.depth);
-                        if let Err(e) = self.list.async_send_response(id, ListParametersResponse { result }).await {
-                            warn("list_parameters reply", &e);
-                        }
+                        reply(&self.list, id, ListParametersResponse { result }, &fqn, "list_parameters").await;
                     }
                     Err(e) => warn("list_parameters request", &e),
                 },
                 r = describe.select_next_some() => match r {
                     Ok((id, req)) => {
                         let values = p.describe(&req.names);
-                        if let Err(e) = self.describe.async_send_response(id, DescribeParametersResponse { values }).await {
-                            warn("describe_parameters reply", &e);
-                        }
+                        reply(&self.describe, id, DescribeParametersResponse { values }, &fqn, "describe_parameters").await;
                     }
                     Err(e) => warn("describe_parameters request", &e),
                 },

@@ -96,7 +96,7 @@ pub(crate) fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
 ///
 /// # Errors
 /// Bad arguments, an unknown parameter value, or an invalid configuration.
-fn prepare<C: ParamTable, I: IntoIterator<Item = String>>(
+fn prepare<C: ParamTable + std::fmt::Debug, I: IntoIterator<Item = String>>(
     argv: I,
     help: &cli::NodeHelp,
 ) -> Result<Option<(RosArgs, C)>, NodeError> {
@@ -119,6 +119,7 @@ fn prepare<C: ParamTable, I: IntoIterator<Item = String>>(
         }
     }
     config.validate()?;
+    log::debug!("{}: configuration {config:?}", args.fully_qualified_name());
     Ok(Some((args, config)))
 }
 

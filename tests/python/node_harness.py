@@ -52,6 +52,18 @@ SECTION_VI = {
 }
 CURRENT_SPEED = 1.0
 CURRENT_DIRECTION_DEG = -40.0
+# The Section VI path and current in NED.
+WAYPOINTS = ((0.0, 0.0), (60.0, 200.0))
+GAMMA_P = math.atan2(WAYPOINTS[1][1] - WAYPOINTS[0][1], WAYPOINTS[1][0] - WAYPOINTS[0][0])
+VX = CURRENT_SPEED * math.cos(math.radians(CURRENT_DIRECTION_DEG))
+VY = CURRENT_SPEED * math.sin(math.radians(CURRENT_DIRECTION_DEG))
+
+
+def cross_track(north, east):
+    """ye of a point w.r.t. the Section VI path line, path frame (eq. (2));
+    > 0 is starboard of the path."""
+    dn, de = north - WAYPOINTS[0][0], east - WAYPOINTS[0][1]
+    return -dn * math.sin(GAMMA_P) + de * math.cos(GAMMA_P)
 
 
 def _bin(env, name):

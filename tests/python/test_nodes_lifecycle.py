@@ -22,6 +22,10 @@ import pytest
 from node_harness import (
     CURRENT_DIRECTION_DEG,
     CURRENT_SPEED,
+    GAMMA_P,
+    VX,
+    VY,
+    cross_track,
     GUIDANCE_NODE,
     NavFeed,
     Outputs,
@@ -32,10 +36,6 @@ from node_harness import (
 
 DOMAIN = 46
 DT_S = 0.1
-WAYPOINTS = ((0.0, 0.0), (60.0, 200.0))
-GAMMA_P = math.atan2(WAYPOINTS[1][1] - WAYPOINTS[0][1], WAYPOINTS[1][0] - WAYPOINTS[0][0])
-VX = CURRENT_SPEED * math.cos(math.radians(CURRENT_DIRECTION_DEG))
-VY = CURRENT_SPEED * math.sin(math.radians(CURRENT_DIRECTION_DEG))
 
 # lifecycle_msgs/msg/State and Transition ids (rcl's default state machine).
 UNCONFIGURED, INACTIVE, ACTIVE, FINALIZED = 1, 2, 3, 4
@@ -108,11 +108,6 @@ class Vessel:
         self.east += dt * (ur * math.sin(self.psi) + VY)
         self.t += dt
 
-
-def cross_track(north, east):
-    """ye w.r.t. the path line (eq. (2)); > 0 is starboard of the path."""
-    dn, de = north - WAYPOINTS[0][0], east - WAYPOINTS[0][1]
-    return -dn * math.sin(GAMMA_P) + de * math.cos(GAMMA_P)
 
 
 @pytest.fixture(scope="module")

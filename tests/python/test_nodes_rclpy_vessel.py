@@ -23,6 +23,10 @@ import pytest
 from node_harness import (
     CURRENT_DIRECTION_DEG,
     CURRENT_SPEED,
+    GAMMA_P,
+    VX,
+    VY,
+    cross_track,
     GUIDANCE_NODE,
     NavFeed,
     Outputs,
@@ -38,10 +42,6 @@ DT_S = 0.05
 STEPS = 4000  # 200 s of simulated time
 START = (-20.0, 10.0, 0.0)  # north, east, heading (rad)
 START_SURGE = 5.0
-WAYPOINTS = ((0.0, 0.0), (60.0, 200.0))
-GAMMA_P = math.atan2(WAYPOINTS[1][1] - WAYPOINTS[0][1], WAYPOINTS[1][0] - WAYPOINTS[0][0])
-VX = CURRENT_SPEED * math.cos(math.radians(CURRENT_DIRECTION_DEG))
-VY = CURRENT_SPEED * math.sin(math.radians(CURRENT_DIRECTION_DEG))
 DIAG_KEYS = (
     "theta_x_hat_m_s",
     "theta_y_hat_m_s",
@@ -57,11 +57,6 @@ DIAG_KEYS = (
     "converged",
 )
 
-
-def cross_track(north, east):
-    """ye of a point w.r.t. the path line, path frame (eq. (2))."""
-    dn, de = north - WAYPOINTS[0][0], east - WAYPOINTS[0][1]
-    return -dn * math.sin(GAMMA_P) + de * math.cos(GAMMA_P)
 
 
 @pytest.fixture(scope="module")

@@ -75,40 +75,11 @@ pub const LAW: &str = "law";
 /// Name of the lifecycle start parameter.
 pub const AUTOSTART: &str = "autostart";
 
-/// A double parameter of the table.
-const fn double(
-    name: &'static str,
-    unit: &'static str,
-    description: &'static str,
-    range: Range,
-    slot: fn(&mut GuidanceConfig) -> &mut f64,
-) -> ParamSpec<GuidanceConfig> {
-    ParamSpec {
-        name,
-        unit,
-        description,
-        range,
-        read_only: false,
-        section: None,
-        slot: Slot::Double(slot),
-    }
-}
-
-/// The first parameter of a group of the parameter file.
-const fn section(
-    title: &'static str,
-    spec: ParamSpec<GuidanceConfig>,
-) -> ParamSpec<GuidanceConfig> {
-    ParamSpec {
-        section: Some(title),
-        ..spec
-    }
-}
+/// The table's rows.
+type Spec = ParamSpec<GuidanceConfig>;
 
 static SPECS: &[ParamSpec<GuidanceConfig>] = &[
-    section(
-        "Law and path",
-        ParamSpec {
+    Spec {
             name: LAW,
             unit: "",
             description: "Guidance law: adaptive (the paper's) or a comparison law with its default gains.",
@@ -123,9 +94,8 @@ static SPECS: &[ParamSpec<GuidanceConfig>] = &[
                     Ok(())
                 },
             },
-        },
-    ),
-    ParamSpec {
+        }.first_of("Law and path"),
+    Spec {
         name: WAYPOINTS,
         unit: "m",
         description: "Path as a flat [n0, e0, n1, e1, ...] list in local NED, at least 2 distinct points.",
@@ -134,33 +104,25 @@ static SPECS: &[ParamSpec<GuidanceConfig>] = &[
         section: None,
         slot: Slot::DoubleArray(|c| &mut c.waypoints_ne),
     },
-    section(
-        "Guidance law, eqs. (15)-(45)",
-        double("lookahead_m", "m", "Lookahead distance Delta, eq. (15).", Range::float(0.1, 1e4), |c| &mut c.law.lookahead_m),
-    ),
-    double("virtual_speed_m_s", "m/s", "Speed Ut of the virtual particle, eqs. (6)-(7).", Range::float(0.01, 50.0), |c| &mut c.law.virtual_speed_m_s),
-    double("kx", "1/s", "Along-track error gain kx, eq. (37).", Range::float(1e-3, 100.0), |c| &mut c.law.kx),
-    double("k1", "1/s", "Cross-track observer injection gain k1, eq. (17).", Range::float(0.0, 1e3), |c| &mut c.law.k1),
-    double("k2", "1/s^2", "Cross-track adaptation gain k2, eq. (18).", Range::float(1e-6, 1e6), |c| &mut c.law.k2),
-    double("k3", "1/s", "Along-track observer injection gain k3, eq. (39); (41) needs kx + k3 > 0.", Range::float(-100.0, 1e3), |c| &mut c.law.k3),
-    double("k4", "1/s^2", "Along-track adaptation gain k4, eq. (40); (41) needs k4 > 0.", Range::float(1e-6, 1e6), |c| &mut c.law.k4),
-    double("theta_y_bound_m_s", "m/s", "Projection bound M_theta on |theta_y_hat|, eq. (18); keep it below the vessel speed.", Range::float(1e-3, 50.0), |c| &mut c.law.theta_y_bound_m_s),
-    double("alpha_sat", "", "Saturation v_max of eq. (27): |alpha_y| <= alpha_sat Delta.", Range::float(1e-3, 100.0), |c| &mut c.law.alpha_sat),
-    double("s_max", "", "Bound on |s| = |theta_y_hat / Ur| in eq. (26), so its root stays real.", Range::float(0.01, 0.999), |c| &mut c.law.s_max),
-    double("epsilon_m_s", "m/s", "sigma of eq. (28), added to Ur below it so eq. (26) stays finite.", Range::float(1e-6, 1.0), |c| &mut c.law.epsilon_m_s),
-    double("u_rd_min_m_s", "m/s", "Lower limit of the surge reference u_rd, eq. (37) (the vessel's speed range).", Range::float(0.0, 100.0), |c| c.law.u_rd_min_m_s.get_or_insert(0.0)),
-    double("u_rd_max_m_s", "m/s", "Upper limit of u_rd; while a limit binds, theta_x_hat is frozen (anti-windup).", Range::float(0.01, 100.0), |c| c.law.u_rd_max_m_s.get_or_insert(100.0)),
-    section(
-        "Input checks and timing",
-        double("max_relative_speed_m_s", "m/s", "Faster ur or vr readings are dropped as sensor faults.", Range::float(0.1, 100.0), |c| &mut c.law.max_relative_speed_m_s),
-    ),
-    double("max_position_m", "m", "Positions (and waypoints) farther than this from the NED origin are faults.", Range::float(1.0, 1e8), |c| &mut c.max_position_m),
-    double("max_step_s", "s", "Longest dt the observers integrate over.", Range::float(1e-3, 60.0), |c| &mut c.law.max_step_s),
-    double("reset_after_s", "s", "A longer gap between steps re-initialises the observers (current kept); also the stamp-glitch threshold; <= max_step_s.", Range::float(1e-3, 60.0), |c| &mut c.reset_after_s),
-    double("input_timeout_s", "s", "Older heading, velocity or position stop the references; a stamp this far back means the source restarted.", Range::float(1e-3, 3600.0), |c| &mut c.input_timeout_s),
-    section(
-        "Lifecycle",
-        ParamSpec {
+    Spec::double("lookahead_m", "m", "Lookahead distance Delta, eq. (15).", Range::float(0.1, 1e4), |c| &mut c.law.lookahead_m).first_of("Guidance law, eqs. (15)-(45)"),
+    Spec::double("virtual_speed_m_s", "m/s", "Speed Ut of the virtual particle, eqs. (6)-(7).", Range::float(0.01, 50.0), |c| &mut c.law.virtual_speed_m_s),
+    Spec::double("kx", "1/s", "Along-track error gain kx, eq. (37).", Range::float(1e-3, 100.0), |c| &mut c.law.kx),
+    Spec::double("k1", "1/s", "Cross-track observer injection gain k1, eq. (17).", Range::float(0.0, 1e3), |c| &mut c.law.k1),
+    Spec::double("k2", "1/s^2", "Cross-track adaptation gain k2, eq. (18).", Range::float(1e-6, 1e6), |c| &mut c.law.k2),
+    Spec::double("k3", "1/s", "Along-track observer injection gain k3, eq. (39); (41) needs kx + k3 > 0.", Range::float(-100.0, 1e3), |c| &mut c.law.k3),
+    Spec::double("k4", "1/s^2", "Along-track adaptation gain k4, eq. (40); (41) needs k4 > 0.", Range::float(1e-6, 1e6), |c| &mut c.law.k4),
+    Spec::double("theta_y_bound_m_s", "m/s", "Projection bound M_theta on |theta_y_hat|, eq. (18); keep it below the vessel speed.", Range::float(1e-3, 50.0), |c| &mut c.law.theta_y_bound_m_s),
+    Spec::double("alpha_sat", "", "Saturation v_max of eq. (27): |alpha_y| <= alpha_sat Delta.", Range::float(1e-3, 100.0), |c| &mut c.law.alpha_sat),
+    Spec::double("s_max", "", "Bound on |s| = |theta_y_hat / Ur| in eq. (26), so its root stays real.", Range::float(0.01, 0.999), |c| &mut c.law.s_max),
+    Spec::double("epsilon_m_s", "m/s", "sigma of eq. (28), added to Ur below it so eq. (26) stays finite.", Range::float(1e-6, 1.0), |c| &mut c.law.epsilon_m_s),
+    Spec::double("u_rd_min_m_s", "m/s", "Lower limit of the surge reference u_rd, eq. (37) (the vessel's speed range).", Range::float(0.0, 100.0), |c| c.law.u_rd_min_m_s.get_or_insert(0.0)),
+    Spec::double("u_rd_max_m_s", "m/s", "Upper limit of u_rd; while a limit binds, theta_x_hat is frozen (anti-windup).", Range::float(0.01, 100.0), |c| c.law.u_rd_max_m_s.get_or_insert(100.0)),
+    Spec::double("max_relative_speed_m_s", "m/s", "Faster ur or vr readings are dropped as sensor faults.", Range::float(0.1, 100.0), |c| &mut c.law.max_relative_speed_m_s).first_of("Input checks and timing"),
+    Spec::double("max_position_m", "m", "Positions (and waypoints) farther than this from the NED origin are faults.", Range::float(1.0, 1e8), |c| &mut c.max_position_m),
+    Spec::double("max_step_s", "s", "Longest dt the observers integrate over.", Range::float(1e-3, 60.0), |c| &mut c.law.max_step_s),
+    Spec::double("reset_after_s", "s", "A longer gap between steps re-initialises the observers (current kept); also the stamp-glitch threshold; <= max_step_s.", Range::float(1e-3, 60.0), |c| &mut c.reset_after_s),
+    Spec::double("input_timeout_s", "s", "Older heading, velocity or position stop the references; a stamp this far back means the source restarted.", Range::float(1e-3, 3600.0), |c| &mut c.input_timeout_s),
+    Spec {
             name: AUTOSTART,
             unit: "",
             description: "Configure and activate at start; false: wait unconfigured for lifecycle change_state.",
@@ -168,8 +130,7 @@ static SPECS: &[ParamSpec<GuidanceConfig>] = &[
             read_only: true,
             section: None,
             slot: Slot::Bool(|c| &mut c.autostart),
-        },
-    ),
+        }.first_of("Lifecycle"),
 ];
 
 /// The comment at the head of `msg_config/guidance_node.yaml`.

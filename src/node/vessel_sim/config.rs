@@ -61,70 +61,32 @@ impl Default for SimConfig {
     }
 }
 
-/// A double parameter of the table.
-const fn double(
-    name: &'static str,
-    unit: &'static str,
-    description: &'static str,
-    range: Range,
-    slot: fn(&mut SimConfig) -> &mut f64,
-) -> ParamSpec<SimConfig> {
-    ParamSpec {
-        name,
-        unit,
-        description,
-        range,
-        read_only: false,
-        section: None,
-        slot: Slot::Double(slot),
-    }
-}
-
-/// A parameter read only at start.
-const fn start_only(spec: ParamSpec<SimConfig>) -> ParamSpec<SimConfig> {
-    ParamSpec {
-        read_only: true,
-        ..spec
-    }
-}
-
-/// The first parameter of a group of the parameter file.
-const fn section(title: &'static str, spec: ParamSpec<SimConfig>) -> ParamSpec<SimConfig> {
-    ParamSpec {
-        section: Some(title),
-        ..spec
-    }
-}
-
-/// An integer parameter of the table.
-const fn integer(
-    name: &'static str,
-    description: &'static str,
-    range: Range,
-    slot: fn(&mut SimConfig) -> &mut i64,
-) -> ParamSpec<SimConfig> {
-    ParamSpec {
-        name,
-        unit: "",
-        description,
-        range,
-        read_only: false,
-        section: None,
-        slot: Slot::Integer(slot),
-    }
-}
-
 const NOISE: Range = Range::float(0.0, 100.0);
 const DELAY: Range = Range::float(0.0, MAX_DELAY_S);
 const TIME: Range = Range::float(0.0, 1e6);
 
+/// The table's rows.
+type Spec = ParamSpec<SimConfig>;
+
 static SPECS: &[ParamSpec<SimConfig>] = &[
-    section(
-        "Timing",
-        start_only(double("rate_hz", "Hz", "Publications per simulated second.", Range::float(0.1, 1000.0), |c| &mut c.rate_hz)),
-    ),
-    start_only(double("time_scale", "", "Simulated seconds per wall second; != 1 publishes /clock.", Range::float(1e-3, 1000.0), |c| &mut c.time_scale)),
-    ParamSpec {
+    Spec::double(
+        "rate_hz",
+        "Hz",
+        "Publications per simulated second.",
+        Range::float(0.1, 1000.0),
+        |c| &mut c.rate_hz,
+    )
+    .start_only()
+    .first_of("Timing"),
+    Spec::double(
+        "time_scale",
+        "",
+        "Simulated seconds per wall second; != 1 publishes /clock.",
+        Range::float(1e-3, 1000.0),
+        |c| &mut c.time_scale,
+    )
+    .start_only(),
+    Spec {
         name: "publish_clock",
         unit: "",
         description: "Publish /clock also at time_scale 1.",
@@ -133,54 +95,166 @@ static SPECS: &[ParamSpec<SimConfig>] = &[
         section: None,
         slot: Slot::Bool(|c| &mut c.publish_clock),
     },
-    start_only(double("wait_for_guidance_s", "s", "Hold t = 0 until a guidance node matches, at most this long (wall time).", Range::float(0.0, 3600.0), |c| &mut c.wait_for_guidance_s)),
-    section(
-        "Current and start",
-        double("current_speed_m_s", "m/s", "Current speed Uc.", Range::float(0.0, 20.0), |c| &mut c.current.speed_m_s),
+    Spec::double(
+        "wait_for_guidance_s",
+        "s",
+        "Hold t = 0 until a guidance node matches, at most this long (wall time).",
+        Range::float(0.0, 3600.0),
+        |c| &mut c.wait_for_guidance_s,
+    )
+    .start_only(),
+    Spec::double(
+        "current_speed_m_s",
+        "m/s",
+        "Current speed Uc.",
+        Range::float(0.0, 20.0),
+        |c| &mut c.current.speed_m_s,
+    )
+    .first_of("Current and start"),
+    Spec::double(
+        "current_direction_deg",
+        "deg",
+        "Current direction beta_c, flowing toward, clockwise from North.",
+        Range::float(-360.0, 360.0),
+        |c| &mut c.current.direction_deg,
     ),
-    double("current_direction_deg", "deg", "Current direction beta_c, flowing toward, clockwise from North.", Range::float(-360.0, 360.0), |c| &mut c.current.direction_deg),
-    start_only(double("start_north_m", "m", "Start position North.", Range::float(-1e7, 1e7), |c| &mut c.start[0])),
-    start_only(double("start_east_m", "m", "Start position East.", Range::float(-1e7, 1e7), |c| &mut c.start[1])),
-    start_only(double("start_heading_deg", "deg", "Start heading, clockwise from North.", Range::float(-360.0, 360.0), |c| &mut c.start[2])),
-    start_only(double("start_surge_m_s", "m/s", "Start relative surge speed ur.", Range::float(-30.0, 30.0), |c| &mut c.start[3])),
-    section(
-        "Vessel and autopilot",
-        ParamSpec {
-            name: "vessel_mode",
-            unit: "",
-            description: "autopilot (lags the references) or ideal (psi = psi_d, ur = u_rd at once, Remark 1).",
-            range: Range::None,
-            read_only: false,
-            section: None,
-            slot: Slot::Choice {
-                choices: &["autopilot", "ideal"],
-                get: |c| c.vessel_mode.clone(),
-                set: |c, s| {
-                    c.vessel_mode = s.to_string();
-                    Ok(())
-                },
+    Spec::double(
+        "start_north_m",
+        "m",
+        "Start position North.",
+        Range::float(-1e7, 1e7),
+        |c| &mut c.start[0],
+    )
+    .start_only(),
+    Spec::double(
+        "start_east_m",
+        "m",
+        "Start position East.",
+        Range::float(-1e7, 1e7),
+        |c| &mut c.start[1],
+    )
+    .start_only(),
+    Spec::double(
+        "start_heading_deg",
+        "deg",
+        "Start heading, clockwise from North.",
+        Range::float(-360.0, 360.0),
+        |c| &mut c.start[2],
+    )
+    .start_only(),
+    Spec::double(
+        "start_surge_m_s",
+        "m/s",
+        "Start relative surge speed ur.",
+        Range::float(-30.0, 30.0),
+        |c| &mut c.start[3],
+    )
+    .start_only(),
+    Spec {
+        name: "vessel_mode",
+        unit: "",
+        description:
+            "autopilot (lags the references) or ideal (psi = psi_d, ur = u_rd at once, Remark 1).",
+        range: Range::None,
+        read_only: false,
+        section: None,
+        slot: Slot::Choice {
+            choices: &["autopilot", "ideal"],
+            get: |c| c.vessel_mode.clone(),
+            set: |c, s| {
+                c.vessel_mode = s.to_string();
+                Ok(())
             },
         },
+    }
+    .first_of("Vessel and autopilot"),
+    Spec::double(
+        "heading_natural_freq_rad_s",
+        "rad/s",
+        "Natural frequency omega_n of the heading response.",
+        Range::float(1e-3, 100.0),
+        |c| &mut c.autopilot.heading_natural_freq_rad_s,
     ),
-    double("heading_natural_freq_rad_s", "rad/s", "Natural frequency omega_n of the heading response.", Range::float(1e-3, 100.0), |c| &mut c.autopilot.heading_natural_freq_rad_s),
-    double("heading_damping", "", "Damping ratio zeta of the heading response.", Range::float(1e-3, 100.0), |c| &mut c.autopilot.heading_damping),
-    double("yaw_rate_max_rad_s", "rad/s", "Yaw-rate limit.", Range::float(1e-3, 10.0), |c| &mut c.autopilot.yaw_rate_max_rad_s),
-    double("surge_time_constant_s", "s", "Time constant T of the surge response.", Range::float(1e-3, 1000.0), |c| &mut c.autopilot.surge_time_constant_s),
-    double("surge_accel_max_m_s2", "m/s^2", "Surge acceleration limit.", Range::float(1e-3, 100.0), |c| &mut c.autopilot.surge_accel_max_m_s2),
-    section(
-        "Sensor noise (Gaussian, 0 = off)",
-        double("position_noise_std_m", "m", "Standard deviation of the position noise.", NOISE, |c| &mut c.noise_std[0]),
+    Spec::double(
+        "heading_damping",
+        "",
+        "Damping ratio zeta of the heading response.",
+        Range::float(1e-3, 100.0),
+        |c| &mut c.autopilot.heading_damping,
     ),
-    double("heading_noise_std_rad", "rad", "Standard deviation of the heading noise.", Range::float(0.0, 3.2), |c| &mut c.noise_std[1]),
-    double("velocity_noise_std_m_s", "m/s", "Standard deviation of the ur and vr noise.", NOISE, |c| &mut c.noise_std[2]),
-    start_only(integer("noise_seed", "Seed of the noise generator.", Range::None, |c| &mut c.noise_seed)),
-    section(
-        "Fault injection (all off by default; times are simulated seconds)",
-        double("drop_probability", "", "Each tick's sample set (heading, velocity, position) is not published.", Range::float(0.0, 1.0), |c| &mut c.faults.drop_probability),
+    Spec::double(
+        "yaw_rate_max_rad_s",
+        "rad/s",
+        "Yaw-rate limit.",
+        Range::float(1e-3, 10.0),
+        |c| &mut c.autopilot.yaw_rate_max_rad_s,
     ),
-    double("latency_s", "s", "Added delay of every sample set.", DELAY, |c| &mut c.faults.latency_s),
-    double("jitter_s", "s", "Plus a uniform delay in [0, jitter_s]; order is kept.", DELAY, |c| &mut c.faults.jitter_s),
-    ParamSpec {
+    Spec::double(
+        "surge_time_constant_s",
+        "s",
+        "Time constant T of the surge response.",
+        Range::float(1e-3, 1000.0),
+        |c| &mut c.autopilot.surge_time_constant_s,
+    ),
+    Spec::double(
+        "surge_accel_max_m_s2",
+        "m/s^2",
+        "Surge acceleration limit.",
+        Range::float(1e-3, 100.0),
+        |c| &mut c.autopilot.surge_accel_max_m_s2,
+    ),
+    Spec::double(
+        "position_noise_std_m",
+        "m",
+        "Standard deviation of the position noise.",
+        NOISE,
+        |c| &mut c.noise_std[0],
+    )
+    .first_of("Sensor noise (Gaussian, 0 = off)"),
+    Spec::double(
+        "heading_noise_std_rad",
+        "rad",
+        "Standard deviation of the heading noise.",
+        Range::float(0.0, 3.2),
+        |c| &mut c.noise_std[1],
+    ),
+    Spec::double(
+        "velocity_noise_std_m_s",
+        "m/s",
+        "Standard deviation of the ur and vr noise.",
+        NOISE,
+        |c| &mut c.noise_std[2],
+    ),
+    Spec::integer(
+        "noise_seed",
+        "Seed of the noise generator.",
+        Range::None,
+        |c| &mut c.noise_seed,
+    )
+    .start_only(),
+    Spec::double(
+        "drop_probability",
+        "",
+        "Each tick's sample set (heading, velocity, position) is not published.",
+        Range::float(0.0, 1.0),
+        |c| &mut c.faults.drop_probability,
+    )
+    .first_of("Fault injection (all off by default; times are simulated seconds)"),
+    Spec::double(
+        "latency_s",
+        "s",
+        "Added delay of every sample set.",
+        DELAY,
+        |c| &mut c.faults.latency_s,
+    ),
+    Spec::double(
+        "jitter_s",
+        "s",
+        "Plus a uniform delay in [0, jitter_s]; order is kept.",
+        DELAY,
+        |c| &mut c.faults.jitter_s,
+    ),
+    Spec {
         name: "stuck_sensor",
         unit: "",
         description: "This sensor repeats its value from stuck_after_s on (stamps still advance).",
@@ -196,13 +270,53 @@ static SPECS: &[ParamSpec<SimConfig>] = &[
             },
         },
     },
-    double("stuck_after_s", "s", "When the stuck sensor freezes.", TIME, |c| &mut c.faults.stuck_after_s),
-    double("nan_burst_period_s", "s", "Every period (0 = never) a burst of NaN in every field ...", TIME, |c| &mut c.faults.nan_burst_period_s),
-    integer("nan_burst_length", "... lasting this many sample sets.", Range::integer(1, 1_000_000), |c| &mut c.faults.nan_burst_length),
-    double("heading_step_rad", "rad", "Compass glitch: added to the heading (0 = never) ...", Range::float(-10.0, 10.0), |c| &mut c.faults.heading_step_rad),
-    double("heading_step_at_s", "s", "... from this time ...", TIME, |c| &mut c.faults.heading_step_at_s),
-    double("heading_step_duration_s", "s", "... for this long.", Range::float(1e-3, 1e6), |c| &mut c.faults.heading_step_duration_s),
-    integer("fault_seed", "Seed of the drop and jitter draws.", Range::None, |c| &mut c.faults.seed),
+    Spec::double(
+        "stuck_after_s",
+        "s",
+        "When the stuck sensor freezes.",
+        TIME,
+        |c| &mut c.faults.stuck_after_s,
+    ),
+    Spec::double(
+        "nan_burst_period_s",
+        "s",
+        "Every period (0 = never) a burst of NaN in every field ...",
+        TIME,
+        |c| &mut c.faults.nan_burst_period_s,
+    ),
+    Spec::integer(
+        "nan_burst_length",
+        "... lasting this many sample sets.",
+        Range::integer(1, 1_000_000),
+        |c| &mut c.faults.nan_burst_length,
+    ),
+    Spec::double(
+        "heading_step_rad",
+        "rad",
+        "Compass glitch: added to the heading (0 = never) ...",
+        Range::float(-10.0, 10.0),
+        |c| &mut c.faults.heading_step_rad,
+    ),
+    Spec::double(
+        "heading_step_at_s",
+        "s",
+        "... from this time ...",
+        TIME,
+        |c| &mut c.faults.heading_step_at_s,
+    ),
+    Spec::double(
+        "heading_step_duration_s",
+        "s",
+        "... for this long.",
+        Range::float(1e-3, 1e6),
+        |c| &mut c.faults.heading_step_duration_s,
+    ),
+    Spec::integer(
+        "fault_seed",
+        "Seed of the drop and jitter draws.",
+        Range::None,
+        |c| &mut c.faults.seed,
+    ),
 ];
 
 impl ParamTable for SimConfig {

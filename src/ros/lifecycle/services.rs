@@ -7,7 +7,7 @@ use futures::StreamExt;
 use ros2_client::{Publisher, Server};
 
 use super::{Callback, Outcome, State, StateMachine, Transition, GRAPH};
-use crate::ros::endpoints::create_server;
+use crate::ros::endpoints::{create_server, reply};
 use crate::ros::msg::{
     ChangeStateRequest, ChangeStateResponse, EmptyRequest, GetAvailableStatesResponse,
     GetAvailableTransitionsResponse, GetStateResponse, TransitionEvent,
@@ -161,29 +161,33 @@ impl LifecycleServices {
                             false
                         }
                     };
-                    if let Err(e) = self
-                        .change_state
-                        .async_send_response(id, ChangeStateResponse { success })
-                        .await
-                    {
-                        warn("change_state reply", &e);
-                    }
+                    reply(
+                        &self.change_state,
+                        id,
+                        ChangeStateResponse { success },
+                        &fqn,
+                        "change_state",
+                    )
+                    .await;
                 }
                 Request::Get(Ok((id, _))) => {
                     let r = GetStateResponse {
                         current_state: self.machine.state().msg(),
                     };
-                    if let Err(e) = self.get_state.async_send_response(id, r).await {
-                        warn("get_state reply", &e);
-                    }
+                    reply(&self.get_state, id, r, &fqn, "get_state").await;
                 }
                 Request::States(Ok((id, _))) => {
                     let r = GetAvailableStatesResponse {
                         available_states: State::ALL.iter().map(|s| s.msg()).collect(),
                     };
-                    if let Err(e) = self.get_available_states.async_send_response(id, r).await {
-                        warn("get_available_states reply", &e);
-                    }
+                    reply(
+                        &self.get_available_states,
+                        id,
+                        r,
+                        &fqn,
+                        "get_available_states",
+                    )
+                    .await;
                 }
                 Request::Transitions(Ok((id, _))) => {
                     let r = GetAvailableTransitionsResponse {
@@ -194,21 +198,27 @@ impl LifecycleServices {
                             .map(Transition::description)
                             .collect(),
                     };
-                    if let Err(e) = self
-                        .get_available_transitions
-                        .async_send_response(id, r)
-                        .await
-                    {
-                        warn("get_available_transitions reply", &e);
-                    }
+                    reply(
+                        &self.get_available_transitions,
+                        id,
+                        r,
+                        &fqn,
+                        "get_available_transitions",
+                    )
+                    .await;
                 }
                 Request::Graph(Ok((id, _))) => {
                     let r = GetAvailableTransitionsResponse {
                         available_transitions: GRAPH.iter().map(Transition::description).collect(),
                     };
-                    if let Err(e) = self.get_transition_graph.async_send_response(id, r).await {
-                        warn("get_transition_graph reply", &e);
-                    }
+                    reply(
+                        &self.get_transition_graph,
+                        id,
+                        r,
+                        &fqn,
+                        "get_transition_graph",
+                    )
+                    .await;
                 }
                 Request::Change(Err(e))
                 | Request::Get(Err(e))
