@@ -99,7 +99,7 @@ def run_dds(a):
 
     hdg, vel, pos = Float64(), TwistStamped(), PointStamped()
     pos.header.frame_id = "ned"
-    vel.header.frame_id = "base_link"
+    vel.header.frame_id = "base_link_frd"
 
     def tick():
         k = state["k"]

@@ -16,6 +16,15 @@
     # Path as a flat [n0, e0, n1, e1, ...] list in local NED, at least 2 distinct
     # points. [m]
     waypoints: [0.0, 0.0, 60.0, 200.0]
+    # Geodetic path [lat0, lon0, lat1, lon1, ...] (WGS84); when not empty it
+    # replaces waypoints, converted about the datum (the first point if no datum
+    # is set). [deg]
+    # waypoints_geo: []   (empty by default)
+    # Latitude of the local NED origin (WGS84); 0 with datum_longitude_deg 0 means
+    # no datum. [deg] range [-90, 90]
+    datum_latitude_deg: 0.0
+    # Longitude of the local NED origin (WGS84). [deg] range [-180, 180]
+    datum_longitude_deg: 0.0
 
     # --- Guidance law, eqs. (15)-(45) ---
     # Lookahead distance Delta, eq. (15). [m] range [0.1, 1e4]
@@ -73,6 +82,23 @@
     # Configure and activate at start; false: wait unconfigured for lifecycle
     # change_state. (start-up only)
     autostart: true
+
+    # --- Inputs, frames and outputs (REP 103/105) ---
+    # Position and heading from: split (nav/position + nav/heading), odometry
+    # (nav/odometry pose; its twist is over ground, unused) or navsatfix (nav/fix
+    # about the datum + nav/imu heading). (one of: split, odometry, navsatfix)
+    # (start-up only)
+    pose_input: split
+    # World frame of inputs whose frame_id is empty (a named frame is NED if it is
+    # ned or ends in _ned, else ENU). (one of: ned, enu)
+    default_world_frame: ned
+    # Body frame of twists whose frame_id is empty (a named frame is FRD if it
+    # ends in _frd, else FLU). (one of: frd, flu)
+    default_body_frame: frd
+    # Frame of heading_ref, current direction and vectors: ned (heading clockwise
+    # from North) or enu (REP 103 yaw, counter-clockwise from East).
+    # (one of: ned, enu)
+    output_frame: ned
 
     # --- ROS ---
     # Node time from /clock (rosgraph_msgs/Clock) instead of the wall clock.

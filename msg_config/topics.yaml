@@ -13,26 +13,35 @@
 # Every writer keeps at most 256 samples for repair (DDS RESOURCE_LIMITS
 # max_samples; without it RustDDS keeps up to 8192 per writer whenever its
 # readers are best-effort or absent).
-# Every subscription is BEST_EFFORT, KEEP_LAST 10, VOLATILE, so it matches
-# both reliable publishers (rclpy's default) and best-effort sensor publishers.
+# Every sensor subscription is BEST_EFFORT, KEEP_LAST 10, VOLATILE, so it
+# matches both reliable publishers (rclpy's default) and best-effort sensor
+# publishers. The path is a command that must not be lost: two RELIABLE
+# subscriptions, one VOLATILE (rclpy's default publisher), one
+# TRANSIENT_LOCAL (a latched path published before the node started).
 frames:
-  positions: local NED, metres (point.x North, point.y East)
-  heading: radians, clockwise from North, (-pi, pi]
-  body: x forward, y starboard (relative velocity through the water)
-  ros_frame_id: ned
+  rule: "from each message's frame_id (REP 103/105): world `ned` or `*_ned` = NED, any other name (map, odom, earth) = ENU; body `*_frd` = FRD, any other name (base_link) = FLU; empty = parameters default_world_frame / default_body_frame (ned / frd)"
+  inside: local NED, radians, heading clockwise from North in (-pi, pi], body FRD (x forward, y starboard)
+  outputs: "output_frame ned (default) or enu (REP 103 yaw, counter-clockwise from East; x East)"
+  geodetic: "navsatfix and waypoints_geo: WGS84 about the datum (azimuthal equidistant)"
 guidance_node:
   subscribes:
-    nav/position:          {type: geometry_msgs/msg/PointStamped, qos: best_effort, note: "one guidance step per message; dt from header stamps"}
-    nav/heading:           {type: std_msgs/msg/Float64, qos: best_effort, note: psi rad}
-    nav/relative_velocity: {type: geometry_msgs/msg/TwistStamped, qos: best_effort, note: "linear.x = ur, linear.y = vr, angular.z = r"}
-    guidance/path:         {type: nav_msgs/msg/Path, qos: best_effort, note: "poses' position.x North, .y East; replaces the waypoints"}
+    nav/position:          {type: geometry_msgs/msg/PointStamped, qos: best_effort, note: "pose_input split; one guidance step per message; dt from header stamps"}
+    nav/heading:           {type: std_msgs/msg/Float64, qos: best_effort, note: "pose_input split; psi rad, NED"}
+    nav/odometry:          {type: nav_msgs/msg/Odometry, qos: best_effort, note: "pose_input odometry; pose only (its twist is over ground)"}
+    nav/fix:               {type: sensor_msgs/msg/NavSatFix, qos: best_effort, note: "pose_input navsatfix; about the datum; NO_FIX dropped"}
+    nav/imu:               {type: sensor_msgs/msg/Imu, qos: best_effort, note: "pose_input navsatfix; heading from the orientation"}
+    nav/relative_velocity: {type: geometry_msgs/msg/TwistStamped, qos: best_effort, note: "through the water; linear.x = ur, linear.y = vr (sign per body frame)"}
+    guidance/path:         {type: nav_msgs/msg/Path, qos: reliable+reliable_transient_local, note: "replaces the waypoints; frame per frame_id"}
     /clock:                {type: rosgraph_msgs/msg/Clock, qos: best_effort, note: "only while use_sim_time is true (at start or set later)"}
   publishes:
-    guidance/heading_ref:         {type: std_msgs/msg/Float64, qos: reliable, note: psi_d rad}
+    guidance/heading_ref:         {type: std_msgs/msg/Float64, qos: reliable, note: "psi_d rad (NED heading, or ENU yaw)"}
     guidance/surge_ref:           {type: std_msgs/msg/Float64, qos: reliable, note: u_rd m/s}
+    guidance/heading_ref_stamped: {type: geometry_msgs/msg/QuaternionStamped, qos: reliable, note: "psi_d as a yaw quaternion in output_frame"}
+    guidance/surge_ref_stamped:   {type: geometry_msgs/msg/TwistStamped, qos: reliable, note: "linear.x = u_rd"}
+    guidance/path_status:         {type: diagnostic_msgs/msg/DiagnosticStatus, qos: reliable_transient_local, note: "latest path accepted (OK) or rejected (ERROR), with its stamp"}
     guidance/current/speed:       {type: std_msgs/msg/Float64, qos: reliable_transient_local, note: Uc_hat m/s}
     guidance/current/direction:   {type: std_msgs/msg/Float64, qos: reliable_transient_local, note: "beta_c_hat rad, direction the current flows toward"}
-    guidance/current/velocity:    {type: geometry_msgs/msg/Vector3Stamped, qos: reliable_transient_local, note: "x = Vx_hat North, y = Vy_hat East"}
+    guidance/current/velocity:    {type: geometry_msgs/msg/Vector3Stamped, qos: reliable_transient_local, note: "Vc_hat in output_frame (ned: x North, y East)"}
     guidance/tracking_error:      {type: geometry_msgs/msg/Vector3Stamped, qos: reliable, note: "x = xe, y = ye, m"}
     /diagnostics:                 {type: diagnostic_msgs/msg/DiagnosticArray, qos: reliable, note: "1 Hz; says the lifecycle state"}
     ~/transition_event:           {type: lifecycle_msgs/msg/TransitionEvent, qos: reliable, note: "every lifecycle transition"}
@@ -52,7 +61,8 @@ vessel_sim_node:
   publishes:
     nav/position:          {type: geometry_msgs/msg/PointStamped, qos: reliable}
     nav/heading:           {type: std_msgs/msg/Float64, qos: reliable}
-    nav/relative_velocity: {type: geometry_msgs/msg/TwistStamped, qos: reliable}
+    nav/relative_velocity: {type: geometry_msgs/msg/TwistStamped, qos: reliable, note: "frame base_link_frd"}
+    nav/odometry:          {type: nav_msgs/msg/Odometry, qos: reliable, note: "with publish_odometry: map (ENU) / base_link (FLU), twist over ground"}
     sim/current_truth:     {type: geometry_msgs/msg/Vector3Stamped, qos: reliable_transient_local}
     /clock:                {type: rosgraph_msgs/msg/Clock, qos: reliable, note: "when time_scale != 1 or publish_clock"}
     /parameter_events:     {type: rcl_interfaces/msg/ParameterEvent, qos: reliable}

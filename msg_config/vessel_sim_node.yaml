@@ -17,6 +17,9 @@
     time_scale: 1.0
     # Publish /clock also at time_scale 1.
     publish_clock: false
+    # Also publish nav/odometry (REP 105: pose in ENU map, twist over ground in
+    # FLU base_link). (start-up only)
+    publish_odometry: false
     # Hold t = 0 until a guidance node matches, at most this long (wall time). [s]
     # range [0, 3600] (start-up only)
     wait_for_guidance_s: 10.0
@@ -37,9 +40,15 @@
     start_surge_m_s: 5.0
 
     # --- Vessel and autopilot ---
-    # autopilot (lags the references) or ideal (psi = psi_d, ur = u_rd at once,
-    # Remark 1). (one of: autopilot, ideal)
+    # autopilot (lags the references), ideal (psi = psi_d, ur = u_rd at once,
+    # Remark 1) or otter (3-DOF hull with two propellers and its heading and surge
+    # autopilot: sways, vr != 0; the gains below are the autopilot mode's).
+    # (one of: autopilot, ideal, otter)
     vessel_mode: autopilot
+    # Hull file of vessel_mode otter (as msg_config/vessels/otter.yaml: mass,
+    # inertia, added mass, damping, thrusters); empty: the built-in Otter USV.
+    # (start-up only)
+    vessel_file: ""
     # Natural frequency omega_n of the heading response. [rad/s] range [1e-3, 100]
     heading_natural_freq_rad_s: 0.5
     # Damping ratio zeta of the heading response. range [1e-3, 100]

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use adaptive_los::adaptive_los_core::LawKind;
+use adaptive_los::adaptive_los_core::{HullParams, LawKind};
 use adaptive_los::analysis::compare;
 use adaptive_los::analysis::montecarlo::{self, McConfig, McRanges};
 use adaptive_los::node::guidance::GuidanceConfig;
@@ -12,7 +12,7 @@ use adaptive_los::report::tables::markdown_table;
 use adaptive_los::report::{
     write_comparison, write_mc_runs, write_mc_summary, write_summary, TrajectoryWriter,
 };
-use adaptive_los::shell::demo::{final_table, run_demo, DemoOptions};
+use adaptive_los::shell::demo::{final_table, run_demo, DemoOptions, DemoVessel};
 use adaptive_los::shell::{cli, exit_with, guidance_main, sim_main, NodeError};
 use adaptive_los::sim::{self, Scenario, SummaryBuilder, VesselKind};
 use anyhow::{bail, Context, Result};
@@ -43,11 +43,16 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// The main job: Section VI closed loop over DDS (sim node + guidance
-    /// node as separate processes, localhost-only), with a final table.
+    /// node as separate processes, localhost-only), with a final table;
+    /// `--vessel otter`: the Otter route with the 3-DOF hull.
     Demo {
-        /// Simulated seconds to run.
-        #[arg(long, default_value_t = 250.0)]
-        duration: f64,
+        /// Simulated seconds to run (default: 250, 300 with --vessel otter).
+        #[arg(long)]
+        duration: Option<f64>,
+        /// autopilot: Section VI; otter: the Otter route with the 3-DOF
+        /// hull (msg_config/scenarios/otter.yaml, guidance_otter.yaml).
+        #[arg(long, value_enum, default_value_t = DemoVessel::Autopilot)]
+        vessel: DemoVessel,
         /// Simulated seconds per wall second.
         #[arg(long, default_value_t = 10.0)]
         time_scale: f64,
@@ -125,13 +130,6 @@ enum Command {
         /// Convergence must hold for at least this long before the end, s.
         #[arg(long, value_name = "S", default_value_t = McRanges::default().hold_s)]
         hold: f64,
-        /// Keep the paper's unlimited surge reference. By default the study
-        /// limits u_rd to [0, 2 Ut] when neither the scenario nor
-        /// --u-rd-min / --u-rd-max sets a limit: eq. (37) grows with kx xe, so
-        /// a start far behind the particle commands tens of m/s and one more
-        /// than Ut/kx ahead of it commands astern speed.
-        #[arg(long)]
-        no_surge_limits: bool,
         /// Output folder for runs.csv, summary.json and map.png.
         #[arg(long)]
         out: PathBuf,
@@ -180,14 +178,38 @@ struct ScenarioArgs {
     /// Vessel model.
     #[arg(long, value_parser = vessel_parser())]
     vessel: Option<VesselKind>,
+    /// Hull file (as msg_config/vessels/otter.yaml): the 3-DOF hull model
+    /// with this hull (implies --vessel otter).
+    #[arg(long, value_name = "FILE.yaml")]
+    vessel_file: Option<PathBuf>,
     /// Lower limit on the surge reference u_rd of the paper's law, m/s
-    /// (default: none, as in the paper).
+    /// (default: the scenario's, else see --no-surge-limits).
     #[arg(long, value_name = "M_S")]
     u_rd_min: Option<f64>,
     /// Upper limit on the surge reference u_rd of the paper's law, m/s
-    /// (default: none, as in the paper).
+    /// (default: the scenario's, else see --no-surge-limits).
     #[arg(long, value_name = "M_S")]
     u_rd_max: Option<f64>,
+    /// Keep the paper's unlimited surge reference u_rd. By default, when
+    /// neither the scenario nor --u-rd-min / --u-rd-max sets a limit, u_rd is
+    /// limited as guidance_node limits it ([0, 20] m/s; montecarlo: [0, 2 Ut]):
+    /// eq. (37) grows with kx xe, so a start far behind the particle commands
+    /// tens of m/s and one more than Ut/kx ahead of it commands astern speed.
+    #[arg(long)]
+    no_surge_limits: bool,
+}
+
+/// Reads a hull file; an unreadable or invalid one ends the program with one
+/// line on stderr and exit code 2, as a bad argument does.
+fn load_vessel_file(path: &std::path::Path) -> HullParams {
+    let loaded = std::fs::read_to_string(path)
+        .map_err(|e| e.to_string())
+        .and_then(|text| sim::hull_from_yaml(&text).map_err(|e| e.to_string()));
+    loaded.unwrap_or_else(|e| {
+        let one_line = e.split_whitespace().collect::<Vec<_>>().join(" ");
+        eprintln!("error: --vessel-file {}: {one_line}", path.display());
+        std::process::exit(2)
+    })
 }
 
 fn parse_numbers(text: &str, what: &str) -> Result<Vec<f64>> {
@@ -201,6 +223,22 @@ fn parse_numbers(text: &str, what: &str) -> Result<Vec<f64>> {
 }
 
 impl ScenarioArgs {
+    /// As [`ScenarioArgs::build`], and unless `--no-surge-limits`, the
+    /// guidance node's default limits on u_rd when the scenario and the
+    /// options set none (so no vessel mode is commanded astern or at tens
+    /// of m/s).
+    fn build_with_node_surge_limits(&self) -> Result<Scenario> {
+        let mut s = self.build()?;
+        let g = &mut s.guidance;
+        if !self.no_surge_limits && g.u_rd_min_m_s.is_none() && g.u_rd_max_m_s.is_none() {
+            let node = GuidanceConfig::default().law;
+            g.u_rd_min_m_s = node.u_rd_min_m_s;
+            g.u_rd_max_m_s = node.u_rd_max_m_s;
+            s.validate()?;
+        }
+        Ok(s)
+    }
+
     fn build(&self) -> Result<Scenario> {
         let mut s = match &self.scenario {
             Some(path) => {
@@ -260,6 +298,10 @@ impl ScenarioArgs {
         if let Some(v) = self.vessel {
             s.vessel = v;
         }
+        if let Some(path) = &self.vessel_file {
+            s.hull = Some(load_vessel_file(path));
+            s.vessel = VesselKind::Otter;
+        }
         if let Some(v) = self.u_rd_min {
             s.guidance.u_rd_min_m_s = Some(v);
         }
@@ -272,7 +314,7 @@ impl ScenarioArgs {
 }
 
 fn simulate(args: &ScenarioArgs, law: Option<LawKind>, out: &std::path::Path) -> Result<()> {
-    let mut scenario = args.build()?;
+    let mut scenario = args.build_with_node_surge_limits()?;
     if let Some(law) = law {
         scenario.law = law;
         scenario.validate()?;
@@ -323,7 +365,7 @@ fn simulate(args: &ScenarioArgs, law: Option<LawKind>, out: &std::path::Path) ->
 }
 
 fn compare_laws(args: &ScenarioArgs, out: &std::path::Path) -> Result<()> {
-    let scenario = args.build()?;
+    let scenario = args.build_with_node_surge_limits()?;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let runs = compare::compare(&scenario)?;
     let stats: Vec<_> = runs.iter().map(|r| r.stats).collect();
@@ -349,14 +391,13 @@ fn monte_carlo(
     runs: usize,
     seed: u64,
     ranges: McRanges,
-    no_surge_limits: bool,
     out: &std::path::Path,
 ) -> Result<()> {
     let mut base = args.build()?;
     if let Some(law) = law {
         base.law = law;
     }
-    if !no_surge_limits {
+    if !args.no_surge_limits {
         montecarlo::default_surge_limits(&mut base);
     }
     let cfg = McConfig {
@@ -409,15 +450,24 @@ fn node_main(name: &str, args: &[String], run: fn(Vec<String>) -> Result<(), Nod
     exit_with(name, run(argv))
 }
 
-fn demo(duration_s: f64, time_scale: f64, log_dir: Option<PathBuf>) -> Result<()> {
+fn demo(
+    duration_s: f64,
+    time_scale: f64,
+    log_dir: Option<PathBuf>,
+    vessel: DemoVessel,
+) -> Result<()> {
     if !(duration_s > 0.0 && time_scale > 0.0) {
         bail!("--duration and --time-scale must be > 0");
     }
     let log_dir = log_dir.unwrap_or_else(|| {
         std::env::temp_dir().join(format!("adaptive_los_demo_{}", std::process::id()))
     });
+    let what = match vessel {
+        DemoVessel::Autopilot => "Section VI",
+        DemoVessel::Otter => "Otter route (3-DOF hull)",
+    };
     println!(
-        "Section VI closed loop over DDS: vessel_sim and los_guidance as separate processes, \
+        "{what} closed loop over DDS: vessel_sim and los_guidance as separate processes, \
          {duration_s} s simulated at {time_scale}x (about {:.0} s)",
         duration_s / time_scale
     );
@@ -427,9 +477,10 @@ fn demo(duration_s: f64, time_scale: f64, log_dir: Option<PathBuf>) -> Result<()
         time_scale,
         log_dir: log_dir.clone(),
         progress: true,
+        vessel,
     };
     let r = run_demo(&opts)?;
-    println!("{}", final_table(&r));
+    println!("{}", final_table(&r, vessel));
     println!("node logs: {}", log_dir.display());
     Ok(())
 }
@@ -448,7 +499,13 @@ fn main() -> Result<()> {
             duration,
             time_scale,
             log_dir,
-        } => demo(*duration, *time_scale, log_dir.clone()),
+            vessel,
+        } => demo(
+            duration.unwrap_or(vessel.default_duration_s()),
+            *time_scale,
+            log_dir.clone(),
+            *vessel,
+        ),
         Command::GuidanceNode { .. } | Command::VesselSimNode { .. } => Ok(()),
         Command::ParamsFile { node } => {
             print!(
@@ -472,7 +529,6 @@ fn main() -> Result<()> {
             max_offset,
             max_heading_error_deg,
             hold,
-            no_surge_limits,
             out,
         } => monte_carlo(
             scenario,
@@ -486,7 +542,6 @@ fn main() -> Result<()> {
                 max_heading_error_deg: *max_heading_error_deg,
                 hold_s: *hold,
             },
-            *no_surge_limits,
             out,
         ),
     }

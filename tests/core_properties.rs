@@ -173,7 +173,7 @@ fn sway_does_not_bias_the_current_estimate() {
     let scenario = Scenario::section_vi();
     let mut law = AdaptiveLos::new(scenario.guidance, scenario.path().unwrap()).unwrap();
     let current = scenario.current.velocity_ned_m_s();
-    let mut state = scenario.vessel().state;
+    let mut state = scenario.vessel().expect("vessel").state;
     state.vr_m_s = 0.8;
     let dt = 0.01;
     let mut out = None;
@@ -348,7 +348,7 @@ fn resume_restarts_the_particle_beside_the_vessel_and_keeps_the_current() {
     let current = scenario.current.velocity_ned_m_s();
     let dt = 0.01;
     let mut law = AdaptiveLos::new(scenario.guidance, path.clone()).unwrap();
-    let mut state = scenario.vessel().state;
+    let mut state = scenario.vessel().expect("vessel").state;
     ideal_run(&mut law, &mut state, current, dt, 30_000, |_| {});
     let learned = law.current_estimate();
     assert!((learned.speed_m_s - 1.0).abs() < 1e-3);

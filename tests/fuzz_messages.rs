@@ -8,12 +8,13 @@
 //! `PROPTEST_CASES=100000 cargo test --release --test fuzz_messages` runs
 //! longer.
 
+use adaptive_los::node::frames::WorldFrame;
 use adaptive_los::node::guidance::{
     output_is_finite, GuidanceConfig, GuidanceNode, Input, NoStep, RelativeVelocity, WAYPOINTS,
 };
 use adaptive_los::ros::msg::{
-    Float64, Header, Path, Point, PointStamped, Pose, PoseStamped, Quaternion, Time, Twist,
-    TwistStamped, Vector3,
+    Float64, Header, Imu, NavSatFix, NavSatStatus, Odometry, Path, Point, PointStamped, Pose,
+    PoseStamped, PoseWithCovariance, Quaternion, Time, Twist, TwistStamped, Vector3,
 };
 use adaptive_los::ros::ParamValue;
 use adaptive_los::shell::convert;
@@ -35,7 +36,13 @@ fn decode<T: DeserializeOwned, BO: ByteOrder>(bytes: &[u8]) -> Option<T> {
 
 /// A node that has stepped for a while, so every handler meets live state.
 fn live_node() -> GuidanceNode {
-    let mut node = GuidanceNode::new(GuidanceConfig::default()).unwrap();
+    // With a datum, so fixes are converted too.
+    let config = GuidanceConfig {
+        datum_latitude_deg: 63.44,
+        datum_longitude_deg: 10.4,
+        ..GuidanceConfig::default()
+    };
+    let mut node = GuidanceNode::new(config).unwrap();
     for k in 0..100 {
         let t = 0.05 * k as f64;
         node.on_heading(1.2, t).unwrap();
@@ -79,11 +86,22 @@ fn feed_bytes<BO: ByteOrder>(node: &mut GuidanceNode, bytes: &[u8], now: f64) {
         // As the event loop does: through the parameter (validated whole).
         let _ = node.set_param(
             WAYPOINTS,
-            &ParamValue::DoubleArray(convert::path_waypoints(&m)),
+            &ParamValue::DoubleArray(convert::path_waypoints(&m, WorldFrame::Ned)),
         );
+    }
+    if let Some(m) = decode::<Imu, BO>(bytes) {
+        let _ = convert::feed_imu(node, &m, now);
     }
     if let Some(m) = decode::<PointStamped, BO>(bytes) {
         let r = convert::feed_position(node, &m, now);
+        check(node, r, now);
+    }
+    if let Some(m) = decode::<Odometry, BO>(bytes) {
+        let r = convert::feed_odometry(node, &m, now);
+        check(node, r, now);
+    }
+    if let Some(m) = decode::<NavSatFix, BO>(bytes) {
+        let r = convert::feed_fix(node, &m, now);
         check(node, r, now);
     }
 }
@@ -156,13 +174,66 @@ fn path() -> impl Strategy<Value = Path> {
         })
 }
 
+fn odometry() -> impl Strategy<Value = Odometry> {
+    (
+        any_header(),
+        (any_f64(), any_f64()),
+        (any_f64(), any_f64(), any_f64(), any_f64()),
+    )
+        .prop_map(|(header, (x, y), (qx, qy, qz, qw))| Odometry {
+            header,
+            child_frame_id: "base_link".to_string(),
+            pose: PoseWithCovariance {
+                pose: Pose {
+                    position: Point { x, y, z: 0.0 },
+                    orientation: Quaternion {
+                        x: qx,
+                        y: qy,
+                        z: qz,
+                        w: qw,
+                    },
+                },
+                ..PoseWithCovariance::default()
+            },
+            ..Odometry::default()
+        })
+}
+
+fn nav_sat_fix() -> impl Strategy<Value = NavSatFix> {
+    (any_header(), -2i8..3, any_f64(), any_f64(), any_f64()).prop_map(
+        |(header, status, latitude, longitude, c)| NavSatFix {
+            header,
+            status: NavSatStatus { status, service: 1 },
+            latitude,
+            longitude,
+            altitude: 0.0,
+            position_covariance: [c, 0.0, 0.0, 0.0, c, 0.0, 0.0, 0.0, c],
+            position_covariance_type: 2,
+        },
+    )
+}
+
 /// One valid encoding of a random message of any input type.
 fn valid_payload() -> impl Strategy<Value = Vec<u8>> {
     prop_oneof![
-        point_stamped().prop_map(|m| encode::<_, LittleEndian>(&m)),
-        any_f64().prop_map(|data| encode::<_, LittleEndian>(&Float64 { data })),
-        twist_stamped().prop_map(|m| encode::<_, LittleEndian>(&m)),
-        path().prop_map(|m| encode::<_, LittleEndian>(&m)),
+        // Boxed: the unboxed strategy types overflow a test thread's stack
+        // in debug builds.
+        point_stamped()
+            .prop_map(|m| encode::<_, LittleEndian>(&m))
+            .boxed(),
+        any_f64()
+            .prop_map(|data| encode::<_, LittleEndian>(&Float64 { data }))
+            .boxed(),
+        twist_stamped()
+            .prop_map(|m| encode::<_, LittleEndian>(&m))
+            .boxed(),
+        path().prop_map(|m| encode::<_, LittleEndian>(&m)).boxed(),
+        odometry()
+            .prop_map(|m| encode::<_, LittleEndian>(&m))
+            .boxed(),
+        nav_sat_fix()
+            .prop_map(|m| encode::<_, LittleEndian>(&m))
+            .boxed(),
     ]
 }
 
@@ -275,7 +346,7 @@ proptest! {
                     check(&mut node, r, now);
                 }
                 Op::Path(p) => {
-                    let _ = node.set_param(WAYPOINTS, &ParamValue::DoubleArray(convert::path_waypoints(&p)));
+                    let _ = node.set_param(WAYPOINTS, &ParamValue::DoubleArray(convert::path_waypoints(&p, WorldFrame::Ned)));
                 }
                 Op::Report => check(&mut node, Err(NoStep::Waiting(Input::Position)), now),
                 Op::Advance(dt) => now += dt,

@@ -44,7 +44,13 @@ fn check_params_file<C: ParamTable + std::fmt::Debug + PartialEq>(
         c.assign(&name, &value).unwrap();
         seen += 1;
     }
-    assert_eq!(seen, C::specs().len());
+    // Every parameter but the empty arrays, which the file leaves
+    // commented (rcl cannot type `[]`).
+    let empty_arrays = C::specs()
+        .iter()
+        .filter(|s| matches!(s.get(&C::default()), ParamValue::DoubleArray(v) if v.is_empty()))
+        .count();
+    assert_eq!(seen + empty_arrays, C::specs().len());
     assert_eq!(c, C::default());
 }
 
@@ -66,6 +72,42 @@ fn sim_parameter_file_is_the_table_and_the_defaults() {
         SimConfig::params_file(),
         "vessel-sim",
     );
+}
+
+/// `msg_config/guidance_otter.yaml` is a valid guidance configuration with
+/// exactly the Otter scenario's route and law parameters.
+#[test]
+fn otter_guidance_file_has_the_otter_scenarios_law() {
+    use adaptive_los::sim::{Scenario, OTTER_SCENARIO_YAML};
+    let scenario = Scenario::from_yaml(OTTER_SCENARIO_YAML).expect("the Otter scenario");
+    let args = args_with_file("guidance_otter.yaml", "los_guidance");
+    let mut c = GuidanceConfig::default();
+    let mut seen = Vec::new();
+    for (name, value) in args.effective_params() {
+        if name != "use_sim_time" {
+            c.assign(&name, &value)
+                .unwrap_or_else(|e| panic!("guidance_otter.yaml: {name}: {e}"));
+            seen.push(name);
+        }
+    }
+    c.validate()
+        .expect("guidance_otter.yaml is valid as a whole");
+    // The same keys as guidance_node.yaml.
+    let node_file = args_with_file("guidance_node.yaml", "los_guidance");
+    let mut keys: Vec<String> = node_file
+        .effective_params()
+        .into_iter()
+        .map(|(n, _)| n)
+        .filter(|n| n != "use_sim_time")
+        .collect();
+    keys.sort();
+    seen.sort();
+    assert_eq!(seen, keys);
+    assert_eq!(c.law_kind, scenario.law);
+    assert_eq!(c.law, scenario.guidance);
+    let flat: Vec<f64> = scenario.waypoints_ned.iter().flatten().copied().collect();
+    assert_eq!(c.waypoints_ne, flat);
+    c.build_law().expect("the law builds on the route");
 }
 
 #[test]

@@ -332,3 +332,39 @@ fn simulate_command_writes_trajectory_summary_and_figures() {
     let (_, rows) = read_csv(&out2.join("trajectory.csv"));
     assert!(rows.iter().all(|r| r[8..14].iter().all(String::is_empty)));
 }
+
+/// Offline runs limit u_rd as the guidance node does unless told not to:
+/// a route with a turn that the paper's unlimited law drives astern beyond
+/// any vessel's speed (issue 12) runs to the end with the default limits and
+/// still aborts with `--no-surge-limits`.
+#[test]
+fn simulate_limits_the_surge_reference_by_default() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |extra: &[&str], name: &str| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_adaptive_los"))
+            .args(["simulate", "--waypoints", "0,0;100,0;100,100"])
+            .args(["--vessel", "autopilot", "--current-speed", "0.5"])
+            .args(["--current-direction-deg", "90", "--dt", "0.05"])
+            .args(extra)
+            .arg("--out")
+            .arg(dir.path().join(name))
+            .output()
+            .unwrap()
+    };
+    let limited = run(&[], "limited");
+    assert!(
+        limited.status.success(),
+        "{}",
+        String::from_utf8_lossy(&limited.stderr)
+    );
+    let (header, rows) = read_csv(&dir.path().join("limited").join("trajectory.csv"));
+    let col = header
+        .split(',')
+        .position(|c| c == "u_rd")
+        .expect("u_rd column");
+    let u_rd: Vec<f64> = rows.iter().map(|r| r[col].parse().unwrap()).collect();
+    assert!(u_rd.iter().all(|u| (0.0..=20.0).contains(u)));
+    let unlimited = run(&["--no-surge-limits"], "unlimited");
+    assert!(!unlimited.status.success());
+    assert!(String::from_utf8_lossy(&unlimited.stderr).contains("ur_m_s"));
+}

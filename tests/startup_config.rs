@@ -98,6 +98,21 @@ fn guidance_node_rejects_bad_configuration_with_one_line_and_exit_code_2() {
     g(&["-p", "max_position_m:=-1.0"], &["max_position_m"]);
     g(&["-p", "law:=pid"], &["pid"]);
     g(&["-p", "use_sim_time:=1"], &["use_sim_time"]);
+    g(&["-p", "pose_input:=gps"], &["pose_input", "navsatfix"]);
+    g(&["-p", "pose_input:=navsatfix"], &["navsatfix", "datum"]);
+    g(
+        &["-p", "waypoints_geo:=[63.0, 10.0, 95.0, 10.0]"],
+        &["waypoints_geo", "latitude 95"],
+    );
+    g(
+        &["-p", "waypoints_geo:=[63.0, 10.0, 63.1]"],
+        &["waypoints_geo", "pairs"],
+    );
+    g(&["-p", "output_frame:=ecef"], &["output_frame", "enu"]);
+    g(
+        &["-p", "datum_latitude_deg:=91.0"],
+        &["datum_latitude_deg", "[-90, 90]"],
+    );
     let f = params_file("/**:\n  ros__parameters:\n    lookahead_m: fifty\n");
     g(
         &["--params-file", f.path().to_str().unwrap()],
@@ -135,6 +150,33 @@ fn vessel_sim_node_rejects_bad_configuration_with_one_line_and_exit_code_2() {
         &["heading_step_duration_s"],
     );
     s(&["-p", "vessel_mode:=boat"], &["vessel_mode"]);
+    // A hull file that is missing, not YAML of a hull, or an invalid hull.
+    s(
+        &[
+            "-p",
+            "vessel_mode:=otter",
+            "-p",
+            "vessel_file:=/nonexistent/hull.yaml",
+        ],
+        &["vessel_file", "/nonexistent/hull.yaml"],
+    );
+    let otter = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/msg_config/vessels/otter.yaml"
+    ))
+    .unwrap();
+    let unknown = params_file(&format!("{otter}\nkeel_m: 1.0\n"));
+    let arg = format!("vessel_file:={}", unknown.path().display());
+    s(
+        &["-p", "vessel_mode:=otter", "-p", &arg],
+        &["vessel_file", "keel_m"],
+    );
+    let negative = params_file(&otter.replacen("mass_kg:", "mass_kg: -1.0 #", 1));
+    let arg = format!("vessel_file:={}", negative.path().display());
+    s(
+        &["-p", "vessel_mode:=otter", "-p", &arg],
+        &["vessel_file", "mass_kg"],
+    );
     let f = params_file("/**:\n  ros__parameters:\n    time_scale: 0.0\n");
     s(
         &["--params-file", f.path().to_str().unwrap()],

@@ -11,7 +11,7 @@ current:
   direction_deg: -40.0    # beta_c: direction the current flows toward
 duration_s: 250.0
 dt_s: 0.01
-vessel: ideal             # ideal (Remark 1) | autopilot
+vessel: ideal             # ideal (Remark 1) | autopilot | otter
 guidance:
   lookahead_m: 50.0       # Delta
   virtual_speed_m_s: 5.0  # Ut

@@ -3,6 +3,8 @@
 //! simulated vessel and its sensor faults. Times come in as arguments; the
 //! shell ([`crate::shell`]) converts messages and runs the event loops.
 
+pub mod frames;
+pub mod geodesy;
 pub mod guidance;
 pub mod rate_limit;
 pub mod vessel_sim;

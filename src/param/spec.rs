@@ -111,6 +111,9 @@ pub enum Slot<C> {
         /// Takes one of `choices` (already checked).
         set: fn(&mut C, &str) -> Result<(), ParamError>,
     },
+    /// `PARAMETER_STRING`, any text (a file path, say); the table's
+    /// `validate` says what text is acceptable.
+    Text(fn(&mut C) -> &mut String),
 }
 
 /// One parameter of a node.
@@ -200,6 +203,7 @@ impl<C: Clone> ParamSpec<C> {
             Slot::Bool(f) => ParamValue::Bool(*f(&mut c)),
             Slot::DoubleArray(f) => ParamValue::DoubleArray(f(&mut c).clone()),
             Slot::Choice { get, .. } => ParamValue::String(get(&c)),
+            Slot::Text(f) => ParamValue::String(f(&mut c).clone()),
         }
     }
 
@@ -239,6 +243,7 @@ impl<C: Clone> ParamSpec<C> {
                 }
                 set(c, s)?;
             }
+            Slot::Text(f) => *f(c) = value.as_str().ok_or_else(wrong)?.to_string(),
         }
         Ok(())
     }
@@ -250,7 +255,7 @@ impl<C: Clone> ParamSpec<C> {
             Slot::Integer(_) => "an integer",
             Slot::Bool(_) => "a bool",
             Slot::DoubleArray(_) => "a double array",
-            Slot::Choice { .. } => "a string",
+            Slot::Choice { .. } | Slot::Text(_) => "a string",
         }
     }
 
@@ -397,7 +402,20 @@ pub fn render_params_file<C: ParamTable>(header: &str, node_name: &str) -> Strin
         for line in wrap(&atoms, 76) {
             let _ = writeln!(out, "    # {line}");
         }
-        let _ = writeln!(out, "    {}: {}", s.name, s.get(&defaults));
+        match s.get(&defaults) {
+            // rcl's YAML parser cannot type an empty sequence: leave the
+            // line commented, the default applies.
+            ParamValue::DoubleArray(v) if v.is_empty() => {
+                let _ = writeln!(out, "    # {}: []   (empty by default)", s.name);
+            }
+            // A bare `name:` is YAML null, not an empty string.
+            ParamValue::String(v) if v.is_empty() => {
+                let _ = writeln!(out, "    {}: \"\"", s.name);
+            }
+            v => {
+                let _ = writeln!(out, "    {}: {v}", s.name);
+            }
+        }
     }
     let _ = writeln!(
         out,

@@ -64,6 +64,12 @@ pub fn time_from_secs(secs: f64) -> Time {
     Time::from_nanos(nanos)
 }
 
+mod nav;
+pub use nav::{
+    Covariance6, Imu, NavSatFix, NavSatStatus, Odometry, PoseWithCovariance, QuaternionStamped,
+    TwistWithCovariance,
+};
+
 // ---------------------------------------------------------------- std_msgs
 
 /// `std_msgs/msg/Float64`.

@@ -206,6 +206,16 @@ impl RosNode {
             .set(&[(name.to_string(), value.into())], SetBy::Local, now)
     }
 
+    /// Sets several parameters as one change (all or none), as
+    /// `set_parameters_atomically` would.
+    ///
+    /// # Errors
+    /// The reason the change is refused; nothing changes then.
+    pub fn set_params(&self, changes: &[(String, ParamValue)]) -> Result<(), ParamError> {
+        let now = self.clock().now_secs().unwrap_or(0.0);
+        self.params.set(changes, SetBy::Local, now)
+    }
+
     /// Does the node use sim time (`use_sim_time` parameter, read now)?
     pub fn use_sim_time(&self) -> bool {
         self.param(USE_SIM_TIME)

@@ -86,6 +86,17 @@ pub async fn run_until_shutdown<F: Future>(fut: F) -> Result<Finished<F::Output>
     Ok(ShutdownSignals::install()?.run_until(fut).await)
 }
 
+/// Drops DDS entities one at a time, giving RustDDS's event loop a moment
+/// between them: it takes reader and writer removals through channels of
+/// capacity 4, and a node dropping more at once logs `Cannot remove Writer
+/// ... TrySendError::Full` (and leaves the entity to the participant's end).
+pub async fn drop_entities(entities: Vec<Box<dyn Send>>) {
+    for e in entities {
+        drop(e);
+        tokio::time::sleep(std::time::Duration::from_millis(5)).await;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

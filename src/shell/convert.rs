@@ -5,38 +5,53 @@
 
 use adaptive_los_core::{AnyOutput, PointNed};
 
-use crate::node::guidance::{GuidanceNode, NoStep, RelativeVelocity};
+use crate::node::frames::{quaternion_of_heading, BodyFrame, WorldFrame};
+use crate::node::guidance::{GeoFix, GuidanceNode, NoStep, RelativeVelocity};
 use crate::node::Report;
 use crate::ros::msg::{
-    time_to_secs, DiagnosticArray, DiagnosticStatus, Float64, Header, KeyValue, Path, PointStamped,
-    Time, TwistStamped,
+    time_to_secs, DiagnosticArray, DiagnosticStatus, Float64, Header, Imu, KeyValue, NavSatFix,
+    NavSatStatus, Odometry, Path, PointStamped, Quaternion, QuaternionStamped, Time, Twist,
+    TwistStamped, Vector3, Vector3Stamped,
 };
 
-/// The stamp (s) and NED position (x North, y East) of a
-/// `geometry_msgs/PointStamped` on `nav/position`.
-pub fn position(msg: &PointStamped) -> (f64, PointNed) {
+/// The stamp (s) and NED position of a `geometry_msgs/PointStamped` on
+/// `nav/position`, its frame read from `frame_id` (`default` if empty).
+pub fn position(msg: &PointStamped, default: WorldFrame) -> (f64, PointNed) {
+    let world = WorldFrame::of(&msg.header.frame_id, default);
     (
         time_to_secs(&msg.header.stamp),
-        PointNed::new(msg.point.x, msg.point.y),
+        world.point_to_ned(msg.point.x, msg.point.y),
     )
 }
 
-/// The relative velocity (linear.x ur, linear.y vr, body x forward, y
-/// starboard) of a `geometry_msgs/TwistStamped` on `nav/relative_velocity`.
-pub fn relative_velocity(msg: &TwistStamped) -> RelativeVelocity {
-    RelativeVelocity {
-        ur_m_s: msg.twist.linear.x,
-        vr_m_s: msg.twist.linear.y,
-    }
+/// The relative velocity (FRD: ur forward, vr starboard) of a
+/// `geometry_msgs/TwistStamped` on `nav/relative_velocity`, its body frame
+/// read from `frame_id` (`default` if empty).
+pub fn relative_velocity(msg: &TwistStamped, default: BodyFrame) -> RelativeVelocity {
+    let body = BodyFrame::of(&msg.header.frame_id, default);
+    let (ur_m_s, vr_m_s) = body.velocity_to_frd(msg.twist.linear.x, msg.twist.linear.y);
+    RelativeVelocity { ur_m_s, vr_m_s }
 }
 
-/// The waypoints of a `nav_msgs/Path` (poses' position.x North, .y East)
-/// as the flat `[n0, e0, n1, e1, ...]` list of the `waypoints` parameter.
-pub fn path_waypoints(msg: &Path) -> Vec<f64> {
+/// The waypoints of a `nav_msgs/Path` as the flat NED `[n0, e0, n1, e1,
+/// ...]` list of the `waypoints` parameter. Each pose's frame is its own
+/// `frame_id`, else the path's, else `default`.
+pub fn path_waypoints(msg: &Path, default: WorldFrame) -> Vec<f64> {
+    let path_world = WorldFrame::of(&msg.header.frame_id, default);
     msg.poses
         .iter()
-        .flat_map(|p| [p.pose.position.x, p.pose.position.y])
+        .flat_map(|p| {
+            let w = WorldFrame::of(&p.header.frame_id, path_world);
+            let q = w.point_to_ned(p.pose.position.x, p.pose.position.y);
+            [q.x, q.y]
+        })
         .collect()
+}
+
+/// The frame defaults of the node's configuration in force.
+fn defaults(node: &GuidanceNode) -> (WorldFrame, BodyFrame) {
+    let c = node.config();
+    (c.default_world_frame, c.default_body_frame)
 }
 
 /// A position message fed to the node: one guidance step.
@@ -48,7 +63,7 @@ pub fn feed_position(
     msg: &PointStamped,
     now_s: f64,
 ) -> Result<AnyOutput, NoStep> {
-    let (stamp_s, position_ned) = position(msg);
+    let (stamp_s, position_ned) = position(msg, defaults(node).0);
     node.on_position(stamp_s, position_ned, now_s)
 }
 
@@ -69,7 +84,134 @@ pub fn feed_velocity(
     msg: &TwistStamped,
     now_s: f64,
 ) -> Result<(), NoStep> {
-    node.on_velocity(relative_velocity(msg), now_s)
+    let v = relative_velocity(msg, defaults(node).1);
+    node.on_velocity(v, now_s)
+}
+
+/// A `nav_msgs/Odometry` fed to the node: its orientation as the heading,
+/// then its position as one guidance step (no step when the orientation
+/// gives no heading). The twist is over ground and is not used.
+///
+/// # Errors
+/// As [`GuidanceNode::on_orientation`] and [`GuidanceNode::on_position`].
+pub fn feed_odometry(
+    node: &mut GuidanceNode,
+    msg: &Odometry,
+    now_s: f64,
+) -> Result<AnyOutput, NoStep> {
+    let world = WorldFrame::of(&msg.header.frame_id, defaults(node).0);
+    let pose = &msg.pose.pose;
+    let o = pose.orientation;
+    node.on_orientation(world, [o.x, o.y, o.z, o.w], now_s)?;
+    let p = world.point_to_ned(pose.position.x, pose.position.y);
+    node.on_position(time_to_secs(&msg.header.stamp), p, now_s)
+}
+
+/// A `sensor_msgs/NavSatFix` fed to the node: one guidance step.
+///
+/// # Errors
+/// As [`GuidanceNode::on_fix`].
+pub fn feed_fix(node: &mut GuidanceNode, msg: &NavSatFix, now_s: f64) -> Result<AnyOutput, NoStep> {
+    node.on_fix(
+        GeoFix {
+            stamp_s: time_to_secs(&msg.header.stamp),
+            has_fix: msg.status.status != NavSatStatus::STATUS_NO_FIX,
+            latitude_deg: msg.latitude,
+            longitude_deg: msg.longitude,
+            covariance_finite: msg.position_covariance.iter().all(|v| v.is_finite()),
+        },
+        now_s,
+    )
+}
+
+/// A `sensor_msgs/Imu` fed to the node as the heading. Its orientation is
+/// relative to ENU for a body frame per REP 103 (`imu_link`), to NED for
+/// one ending in `_frd`.
+///
+/// # Errors
+/// As [`GuidanceNode::on_orientation`]; an IMU without an orientation
+/// estimate (`orientation_covariance[0] = -1`) is dropped.
+pub fn feed_imu(node: &mut GuidanceNode, msg: &Imu, now_s: f64) -> Result<(), NoStep> {
+    if msg.orientation_covariance[0] == -1.0 {
+        return Err(node.on_missing_orientation());
+    }
+    let body = BodyFrame::of(&msg.header.frame_id, defaults(node).1);
+    let o = msg.orientation;
+    node.on_orientation(body.implied_world(), [o.x, o.y, o.z, o.w], now_s)
+}
+
+/// One guidance output in the configured output frame, as messages.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutputMessages {
+    /// psi_d: NED heading, or REP 103 yaw for ENU.
+    pub heading_ref: Float64,
+    /// u_rd.
+    pub surge_ref: Float64,
+    /// psi_d as an orientation, stamped.
+    pub heading_ref_stamped: QuaternionStamped,
+    /// u_rd as a body velocity, stamped.
+    pub surge_ref_stamped: TwistStamped,
+    /// Speed, direction (flowing toward, in the frame's angle convention)
+    /// and velocity of the current estimate, if the law has one.
+    pub current: Option<(Float64, Float64, Vector3Stamped)>,
+    /// xe, ye (ye to port in ENU).
+    pub tracking_error: Vector3Stamped,
+}
+
+/// The messages of one output: angles and vectors in `frame`, stamped
+/// `stamp`, world frame name `world_id`, body frame name `body_id`.
+pub fn output_messages(
+    out: &AnyOutput,
+    frame: WorldFrame,
+    stamp: Time,
+    world_id: &str,
+    body_id: &str,
+) -> OutputMessages {
+    let world = Header::new(stamp, world_id);
+    let planar = |(x, y): (f64, f64)| Vector3 { x, y, z: 0.0 };
+    let [x, y, z, w] = quaternion_of_heading(frame, out.psi_d_rad);
+    let ye_m = match frame {
+        WorldFrame::Ned => out.errors.ye_m,
+        // The path frame's y axis follows the world's handedness.
+        WorldFrame::Enu => -out.errors.ye_m,
+    };
+    OutputMessages {
+        heading_ref: Float64 {
+            data: frame.heading_to_yaw(out.psi_d_rad),
+        },
+        surge_ref: Float64 { data: out.u_rd_m_s },
+        heading_ref_stamped: QuaternionStamped {
+            header: world.clone(),
+            quaternion: Quaternion { x, y, z, w },
+        },
+        surge_ref_stamped: TwistStamped {
+            header: Header::new(stamp, body_id),
+            twist: Twist {
+                linear: Vector3 {
+                    x: out.u_rd_m_s,
+                    y: 0.0,
+                    z: 0.0,
+                },
+                angular: Vector3::default(),
+            },
+        },
+        current: out.current().map(|c| {
+            (
+                Float64 { data: c.speed_m_s },
+                Float64 {
+                    data: frame.heading_to_yaw(c.direction_rad),
+                },
+                Vector3Stamped {
+                    header: world.clone(),
+                    vector: planar(frame.vector_from_ned(c.velocity_ned_m_s)),
+                },
+            )
+        }),
+        tracking_error: Vector3Stamped {
+            header: world,
+            vector: planar((out.errors.xe_m, ye_m)),
+        },
+    }
 }
 
 /// A diagnostics report as the one status of a `diagnostic_msgs/DiagnosticArray`.

@@ -1,7 +1,10 @@
 //! The main job: the paper's Section VI closed loop over real DDS, with the
 //! sim node and the guidance node as separate processes in localhost-only
 //! discovery, watched by a third participant that prints progress and the
-//! final estimates against the paper's values.
+//! final estimates against the paper's values. With [`DemoVessel::Otter`]:
+//! the Otter route instead (`msg_config/scenarios/otter.yaml`, the 3-DOF
+//! hull in the sim node, `msg_config/guidance_otter.yaml` in the guidance
+//! node), its estimates against the true current.
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
@@ -14,6 +17,7 @@ use adaptive_los_core::angle::wrap_to_pi;
 use super::NodeError;
 use crate::ros::msg::{time_to_secs, Float64, Vector3Stamped};
 use crate::ros::{qos, NodeBuilder, RosArgs};
+use crate::sim::{Scenario, OTTER_SCENARIO_YAML};
 
 /// What the demo measured at the end.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -34,6 +38,30 @@ pub struct DemoResult {
     pub current_direction_rad: f64,
 }
 
+/// The guidance node's parameters for the Otter (the Otter scenario's law).
+pub const GUIDANCE_OTTER_YAML: &str = include_str!("../../msg_config/guidance_otter.yaml");
+
+/// Which closed loop the demo runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum DemoVessel {
+    /// Section VI: the paper's path and current, the autopilot vessel.
+    #[default]
+    Autopilot,
+    /// The Otter route (msg_config/scenarios/otter.yaml) with the 3-DOF
+    /// Otter hull and the Otter gains.
+    Otter,
+}
+
+impl DemoVessel {
+    /// Simulated seconds the demo runs unless told otherwise.
+    pub fn default_duration_s(self) -> f64 {
+        match self {
+            DemoVessel::Autopilot => 250.0,
+            DemoVessel::Otter => 300.0,
+        }
+    }
+}
+
 /// Options of `adaptive_los demo`.
 #[derive(Debug, Clone)]
 pub struct DemoOptions {
@@ -48,6 +76,8 @@ pub struct DemoOptions {
     pub log_dir: PathBuf,
     /// Print progress lines.
     pub progress: bool,
+    /// Which closed loop.
+    pub vessel: DemoVessel,
 }
 
 struct Children(Vec<Child>);
@@ -109,19 +139,38 @@ pub fn run_demo(opts: &DemoOptions) -> Result<DemoResult, NodeError> {
             .collect()
     };
     let scale = format!("time_scale:={:?}", opts.time_scale);
+    let mut guidance_args = ros(&["use_sim_time:=true"]);
+    let mut sim_args = ros(&[&scale]);
+    if opts.vessel == DemoVessel::Otter {
+        let file = opts.log_dir.join("guidance_otter.yaml");
+        std::fs::write(&file, GUIDANCE_OTTER_YAML)?;
+        guidance_args.extend(["--params-file".to_string(), file.display().to_string()]);
+        let s = otter_scenario()?;
+        let p = |name: &str, v: f64| ["-p".to_string(), format!("{name}:={v:?}")];
+        sim_args.extend(["-p".to_string(), "vessel_mode:=otter".to_string()]);
+        sim_args.extend(p("current_speed_m_s", s.current.speed_m_s));
+        sim_args.extend(p("current_direction_deg", s.current.direction_deg));
+        sim_args.extend(p("start_north_m", s.start.north_m));
+        sim_args.extend(p("start_east_m", s.start.east_m));
+        sim_args.extend(p("start_heading_deg", s.start.heading_deg));
+        if let Some(u) = s.start.surge_m_s {
+            sim_args.extend(p("start_surge_m_s", u));
+        }
+    }
     let _children = Children(vec![
-        spawn(
-            &opts.exe,
-            "guidance-node",
-            &ros(&["use_sim_time:=true"]),
-            &guidance_log,
-        )?,
-        spawn(&opts.exe, "vessel-sim-node", &ros(&[&scale]), &sim_log)?,
+        spawn(&opts.exe, "guidance-node", &guidance_args, &guidance_log)?,
+        spawn(&opts.exe, "vessel-sim-node", &sim_args, &sim_log)?,
     ]);
     let rt = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()?;
     rt.block_on(watch(opts))
+}
+
+/// The shipped Otter scenario (its current and start go to the sim node).
+fn otter_scenario() -> Result<Scenario, NodeError> {
+    Scenario::from_yaml(OTTER_SCENARIO_YAML)
+        .map_err(|e| NodeError::Config(format!("the built-in Otter scenario: {e}")))
 }
 
 async fn watch(opts: &DemoOptions) -> Result<DemoResult, NodeError> {
@@ -219,39 +268,68 @@ fn received<M, I>(
     }
 }
 
-/// The final table: the paper's Section VI values next to the measured ones.
-pub fn final_table(r: &DemoResult) -> String {
+/// The final table: the paper's Section VI values next to the measured
+/// ones; for the Otter, the true current (there is no paper value).
+pub fn final_table(r: &DemoResult, vessel: DemoVessel) -> String {
+    let (reference, what, [u_rd, psi, speed, direction]) = match vessel {
+        DemoVessel::Autopilot => (
+            "paper, Section VI",
+            "autopilot vessel",
+            ["5.47", "82.96", "1.00", "-40.00"].map(str::to_string),
+        ),
+        DemoVessel::Otter => {
+            let c = otter_scenario().map(|s| s.current).ok();
+            (
+                "truth",
+                "3-DOF Otter hull",
+                [
+                    "-".to_string(),
+                    "-".to_string(),
+                    c.map_or("-".into(), |c| format!("{:.2}", c.speed_m_s)),
+                    c.map_or("-".into(), |c| format!("{:.2}", c.direction_deg)),
+                ],
+            )
+        }
+    };
     let rows = [
         (
             "surge reference u_rd (m/s)",
-            "5.47",
+            u_rd,
             format!("{:.3}", r.u_rd_m_s),
         ),
         (
             "heading psi (deg)",
-            "82.96",
+            psi,
             format!("{:.2}", r.psi_rad.to_degrees()),
         ),
         (
             "current speed Uc_hat (m/s)",
-            "1.00",
+            speed,
             format!("{:.3}", r.current_speed_m_s),
         ),
         (
             "current direction beta_c_hat (deg)",
-            "-40.00",
+            direction,
             format!("{:.2}", r.current_direction_rad.to_degrees()),
         ),
-        ("along-track error xe (m)", "-> 0", format!("{:.3}", r.xe_m)),
-        ("cross-track error ye (m)", "-> 0", format!("{:.3}", r.ye_m)),
+        (
+            "along-track error xe (m)",
+            "-> 0".into(),
+            format!("{:.3}", r.xe_m),
+        ),
+        (
+            "cross-track error ye (m)",
+            "-> 0".into(),
+            format!("{:.3}", r.ye_m),
+        ),
     ];
     let mut s = format!(
-        "\nFinal values at t = {:.1} s (closed loop over DDS, autopilot vessel)\n\n",
+        "\nFinal values at t = {:.1} s (closed loop over DDS, {what})\n\n",
         r.t_s
     );
-    s += "| quantity | paper, Section VI | this run |\n|---|---:|---:|\n";
-    for (q, paper, ours) in rows {
-        s += &format!("| {q} | {paper} | {ours} |\n");
+    s += &format!("| quantity | {reference} | this run |\n|---|---:|---:|\n");
+    for (q, reference, ours) in rows {
+        s += &format!("| {q} | {reference} | {ours} |\n");
     }
     s
 }

@@ -14,19 +14,20 @@ use ros2_client::{Publisher, Subscription};
 use super::cli::NodeHelp;
 use super::topics::{self, advertise, subscribe};
 use super::{
-    build_node, convert, lock, now_s, prepare, published, runtime, NodeError, FRAME_ID,
-    GUIDANCE_NODE_NAME,
+    build_node, convert, lock, now_s, prepare, published, runtime, NodeError, GUIDANCE_NODE_NAME,
 };
+use crate::node::frames::{BodyFrame, WorldFrame};
 use crate::node::guidance::{
-    DropReason, GuidanceConfig, GuidanceNode, Input, NoStep, NodeEvent, WAYPOINTS,
+    DropReason, GuidanceConfig, GuidanceNode, Input, NoStep, NodeEvent, PoseInput, WAYPOINTS,
+    WAYPOINTS_GEO,
 };
 use crate::node::rate_limit::{RateLimiter, Verdict};
 use crate::node::Level;
 use crate::param::ParamValue;
 use crate::ros::lifecycle::{Callback, LifecycleCallback, LifecycleServices, Outcome};
 use crate::ros::msg::{
-    DiagnosticArray, Float64, Header, Path as PathMsg, PointStamped, Time, TwistStamped, Vector3,
-    Vector3Stamped,
+    DiagnosticArray, DiagnosticStatus, Float64, Imu, KeyValue, NavSatFix, Odometry,
+    Path as PathMsg, PointStamped, QuaternionStamped, Time, TwistStamped, Vector3Stamped,
 };
 use crate::ros::{shutdown, RosArgs, RosError, RosNode};
 
@@ -83,7 +84,7 @@ async fn run_guidance(
     let signals = shutdown::ShutdownSignals::install()?;
     let mut node = build_node(args, &config, &core)?;
 
-    let io = GuidanceIo::new(&mut node)?;
+    let io = GuidanceIo::new(&mut node, config.pose_input)?;
     let mut lifecycle = LifecycleServices::new(&mut node)?;
     let spinner = node.spawn_background_tokio()?;
     let mut callback = lifecycle_callback(core.clone());
@@ -99,13 +100,14 @@ async fn run_guidance(
         node.fully_qualified_name(),
         config.law_kind,
         lifecycle.state().label(),
-        config.waypoints_ne
+        config.path_ne().unwrap_or_default()
     );
     let (finalized_tx, finalized) = tokio::sync::oneshot::channel();
     let services = tokio::spawn(lifecycle.serve(callback, move || {
         let _ = finalized_tx.send(());
     }));
-    let result = guidance_loop(&mut node, &core, io, signals, finalized).await;
+    let result = guidance_loop(&mut node, &core, &io, signals, finalized).await;
+    io.close().await;
     // Publishers, subscriptions and services are gone now; stop the
     // spinner, then the participant, so nothing is torn down under a
     // running event loop.
@@ -115,77 +117,229 @@ async fn run_guidance(
     result
 }
 
+/// The subscriptions of one `pose_input` mode (the others are not created,
+/// so a topic of another mode never steers).
+enum PoseSubscriptions {
+    Split {
+        position: Subscription<PointStamped>,
+        heading: Subscription<Float64>,
+    },
+    Odometry(Subscription<Odometry>),
+    NavSatFix {
+        fix: Subscription<NavSatFix>,
+        imu: Subscription<Imu>,
+    },
+}
+
 /// Publishers and subscriptions of the guidance node.
 struct GuidanceIo {
-    position: Subscription<PointStamped>,
-    heading: Subscription<Float64>,
+    pose: PoseSubscriptions,
     velocity: Subscription<TwistStamped>,
+    /// `guidance/path`, reliable volatile: rclpy's default publisher.
     path: Subscription<PathMsg>,
+    /// `guidance/path`, reliable transient-local: a latched path published
+    /// before this node started.
+    path_latched: Subscription<PathMsg>,
     heading_ref: Publisher<Float64>,
     surge_ref: Publisher<Float64>,
+    heading_ref_stamped: Publisher<QuaternionStamped>,
+    surge_ref_stamped: Publisher<TwistStamped>,
     current_speed: Publisher<Float64>,
     current_direction: Publisher<Float64>,
     current_velocity: Publisher<Vector3Stamped>,
     tracking_error: Publisher<Vector3Stamped>,
+    path_status: Publisher<DiagnosticStatus>,
     diagnostics: Publisher<DiagnosticArray>,
 }
 
+/// The frame names the outputs carry: the inputs' own names when they use
+/// the output convention, else `ned`/`map` and `base_link_frd`/`base_link`.
+#[derive(Debug, Default)]
+struct FrameNames {
+    world: String,
+    body: String,
+}
+
+impl FrameNames {
+    fn world_id(&self, frame: WorldFrame) -> &str {
+        if !self.world.is_empty() && WorldFrame::of(&self.world, frame) == frame {
+            &self.world
+        } else {
+            frame.default_id()
+        }
+    }
+
+    fn body_id(&self, frame: WorldFrame) -> &str {
+        let wanted = match frame {
+            WorldFrame::Ned => BodyFrame::Frd,
+            WorldFrame::Enu => BodyFrame::Flu,
+        };
+        if !self.body.is_empty() && BodyFrame::of(&self.body, wanted) == wanted {
+            &self.body
+        } else if wanted == BodyFrame::Frd {
+            "base_link_frd"
+        } else {
+            "base_link"
+        }
+    }
+
+    fn saw_world(&mut self, id: &str) {
+        if !id.is_empty() && self.world != id {
+            self.world = id.to_string();
+        }
+    }
+
+    fn saw_body(&mut self, id: &str) {
+        if !id.is_empty() && self.body != id {
+            self.body = id.to_string();
+        }
+    }
+}
+
 impl GuidanceIo {
-    fn new(node: &mut RosNode) -> Result<Self, RosError> {
+    fn new(node: &mut RosNode, pose_input: PoseInput) -> Result<Self, RosError> {
+        let pose = match pose_input {
+            PoseInput::Split => PoseSubscriptions::Split {
+                position: subscribe(node, topics::POSITION)?,
+                heading: subscribe(node, topics::HEADING)?,
+            },
+            PoseInput::Odometry => PoseSubscriptions::Odometry(subscribe(node, topics::ODOMETRY)?),
+            PoseInput::NavSatFix => PoseSubscriptions::NavSatFix {
+                fix: subscribe(node, topics::FIX)?,
+                imu: subscribe(node, topics::IMU)?,
+            },
+        };
         Ok(Self {
-            position: subscribe(node, topics::POSITION)?,
-            heading: subscribe(node, topics::HEADING)?,
+            pose,
             velocity: subscribe(node, topics::RELATIVE_VELOCITY)?,
             path: subscribe(node, topics::PATH)?,
+            path_latched: node
+                .create_subscription(topics::PATH.name, crate::ros::qos::latched_subscription())?,
             heading_ref: advertise(node, topics::HEADING_REF)?,
             surge_ref: advertise(node, topics::SURGE_REF)?,
+            heading_ref_stamped: advertise(node, topics::HEADING_REF_STAMPED)?,
+            surge_ref_stamped: advertise(node, topics::SURGE_REF_STAMPED)?,
             current_speed: advertise(node, topics::CURRENT_SPEED)?,
             current_direction: advertise(node, topics::CURRENT_DIRECTION)?,
             current_velocity: advertise(node, topics::CURRENT_VELOCITY)?,
             tracking_error: advertise(node, topics::TRACKING_ERROR)?,
+            path_status: advertise(node, topics::PATH_STATUS)?,
             diagnostics: advertise(node, topics::DIAGNOSTICS)?,
         })
     }
 
-    fn publish(&self, out: &AnyOutput, stamp: Time) {
-        let header = Header::new(stamp, FRAME_ID);
-        let planar = |x: f64, y: f64| Vector3 { x, y, z: 0.0 };
+    /// Every entity dropped, gently (see [`shutdown::drop_entities`]).
+    async fn close(self) {
+        let pose: Vec<Box<dyn Send>> = match self.pose {
+            PoseSubscriptions::Split { position, heading } => {
+                vec![Box::new(position), Box::new(heading)]
+            }
+            PoseSubscriptions::Odometry(o) => vec![Box::new(o)],
+            PoseSubscriptions::NavSatFix { fix, imu } => vec![Box::new(fix), Box::new(imu)],
+        };
+        let rest: Vec<Box<dyn Send>> = vec![
+            Box::new(self.velocity),
+            Box::new(self.path),
+            Box::new(self.path_latched),
+            Box::new(self.heading_ref),
+            Box::new(self.surge_ref),
+            Box::new(self.heading_ref_stamped),
+            Box::new(self.surge_ref_stamped),
+            Box::new(self.current_speed),
+            Box::new(self.current_direction),
+            Box::new(self.current_velocity),
+            Box::new(self.tracking_error),
+            Box::new(self.path_status),
+            Box::new(self.diagnostics),
+        ];
+        shutdown::drop_entities(pose.into_iter().chain(rest).collect()).await;
+    }
+
+    fn publish(&self, out: &AnyOutput, stamp: Time, frame: WorldFrame, names: &FrameNames) {
+        let m = convert::output_messages(
+            out,
+            frame,
+            stamp,
+            names.world_id(frame),
+            names.body_id(frame),
+        );
+        published("heading_ref", self.heading_ref.publish(m.heading_ref));
+        published("surge_ref", self.surge_ref.publish(m.surge_ref));
         published(
-            "heading_ref",
-            self.heading_ref.publish(Float64 {
-                data: out.psi_d_rad,
-            }),
+            "heading_ref_stamped",
+            self.heading_ref_stamped.publish(m.heading_ref_stamped),
         );
         published(
-            "surge_ref",
-            self.surge_ref.publish(Float64 { data: out.u_rd_m_s }),
+            "surge_ref_stamped",
+            self.surge_ref_stamped.publish(m.surge_ref_stamped),
         );
-        if let Some(c) = &out.current() {
-            published(
-                "current/speed",
-                self.current_speed.publish(Float64 { data: c.speed_m_s }),
-            );
+        if let Some((speed, direction, velocity)) = m.current {
+            published("current/speed", self.current_speed.publish(speed));
             published(
                 "current/direction",
-                self.current_direction.publish(Float64 {
-                    data: c.direction_rad,
-                }),
+                self.current_direction.publish(direction),
             );
-            published(
-                "current/velocity",
-                self.current_velocity.publish(Vector3Stamped {
-                    header: header.clone(),
-                    vector: planar(c.velocity_ned_m_s.x, c.velocity_ned_m_s.y),
-                }),
-            );
+            published("current/velocity", self.current_velocity.publish(velocity));
         }
         published(
             "tracking_error",
-            self.tracking_error.publish(Vector3Stamped {
-                header,
-                vector: planar(out.errors.xe_m, out.errors.ye_m),
-            }),
+            self.tracking_error.publish(m.tracking_error),
         );
+    }
+}
+
+/// What `guidance/path_status` says about a path: accepted (OK) or
+/// rejected (ERROR), the path's stamp and frame, so the sender can match
+/// it to what it sent.
+fn path_status(
+    node_name: &str,
+    msg: Option<&PathMsg>,
+    result: &Result<usize, String>,
+) -> DiagnosticStatus {
+    let (level, message) = match result {
+        Ok(n) => (
+            DiagnosticStatus::OK,
+            format!("accepted: {n} waypoints in force"),
+        ),
+        Err(e) => (
+            DiagnosticStatus::ERROR,
+            format!("rejected: {e}; the previous path stays in force"),
+        ),
+    };
+    let mut values = vec![KeyValue::new(
+        "source",
+        if msg.is_some() {
+            "guidance/path"
+        } else {
+            "parameters"
+        },
+    )];
+    if let Some(m) = msg {
+        values.push(KeyValue::new(
+            "stamp_sec",
+            m.header.stamp.to_nanos().div_euclid(1_000_000_000),
+        ));
+        values.push(KeyValue::new(
+            "stamp_nanosec",
+            m.header.stamp.to_nanos().rem_euclid(1_000_000_000),
+        ));
+        values.push(KeyValue::new("frame_id", &m.header.frame_id));
+        values.push(KeyValue::new("poses", m.poses.len()));
+    }
+    DiagnosticStatus {
+        level,
+        name: format!("{node_name}: path"),
+        message,
+        hardware_id: String::new(),
+        values,
+    }
+}
+
+/// The next item of an optional stream; never, for a stream not created.
+async fn next_of<S: futures::Stream + Unpin>(s: &mut Option<S>) -> Option<S::Item> {
+    match s {
+        Some(s) => s.next().await,
+        None => std::future::pending().await,
     }
 }
 
@@ -252,15 +406,38 @@ fn log_input<T>(
 async fn guidance_loop(
     node: &mut RosNode,
     core: &Mutex<GuidanceNode>,
-    io: GuidanceIo,
+    io: &GuidanceIo,
     mut signals: shutdown::ShutdownSignals,
     mut finalized: tokio::sync::oneshot::Receiver<()>,
 ) -> Result<(), NodeError> {
-    let diag_name = format!("{}: adaptive LOS guidance", node.fully_qualified_name());
-    let mut position_stream = Box::pin(io.position.async_stream());
-    let mut heading_stream = Box::pin(io.heading.async_stream());
+    let fqn = node.fully_qualified_name();
+    let diag_name = format!("{fqn}: adaptive LOS guidance");
+    let (
+        mut position_stream,
+        mut heading_stream,
+        mut odometry_stream,
+        mut fix_stream,
+        mut imu_stream,
+    ) = (None, None, None, None, None);
+    match &io.pose {
+        PoseSubscriptions::Split { position, heading } => {
+            position_stream = Some(Box::pin(position.async_stream()));
+            heading_stream = Some(Box::pin(heading.async_stream()));
+        }
+        PoseSubscriptions::Odometry(odometry) => {
+            odometry_stream = Some(Box::pin(odometry.async_stream()));
+        }
+        PoseSubscriptions::NavSatFix { fix, imu } => {
+            fix_stream = Some(Box::pin(fix.async_stream()));
+            imu_stream = Some(Box::pin(imu.async_stream()));
+        }
+    }
     let mut velocity_stream = Box::pin(io.velocity.async_stream());
-    let mut path_stream = Box::pin(io.path.async_stream());
+    // Both path subscriptions as one stream.
+    let mut path_stream = Box::pin(futures::stream::select(
+        io.path.async_stream(),
+        io.path_latched.async_stream(),
+    ));
     let mut diag_timer = tokio::time::interval(Duration::from_secs(1));
     let mut last_level = Level::Ok;
     // Rate limits run on the wall clock: they protect the log, whatever
@@ -268,7 +445,19 @@ async fn guidance_loop(
     let started = std::time::Instant::now();
     let wall_s = || started.elapsed().as_secs_f64();
     let mut limiter = RateLimiter::new(DROP_LOG_PERIOD_S);
+    let mut names = FrameNames::default();
+    // The latest path taken from the topic, to answer its twin (the same
+    // sample through both path subscriptions) only once.
+    let mut last_path: Option<(Time, Vec<f64>)> = None;
+    let waypoints = lock(core).config().path_ne().map_or(0, |p| p.len() / 2);
+    published(
+        "path_status",
+        io.path_status
+            .publish(path_status(&fqn, None, &Ok(waypoints))),
+    );
     loop {
+        // One guidance step (or none) from the pose input of this mode.
+        let stepped: Option<(Result<AnyOutput, NoStep>, Time)>;
         tokio::select! {
             sig = signals.recv() => {
                 log::info!("{sig:?}: shutting down");
@@ -281,41 +470,67 @@ async fn guidance_loop(
                 tokio::time::sleep(FINAL_LINGER).await;
                 return Ok(());
             }
-            Some(msg) = position_stream.next() => {
+            Some(msg) = next_of(&mut position_stream) => {
+                let Some(msg) = received(node, core, &mut limiter, wall_s(), Input::Position, msg) else { continue };
+                names.saw_world(&msg.header.frame_id);
+                let now = now_s(node);
+                stepped = Some((convert::feed_position(&mut lock(core), &msg, now), msg.header.stamp));
+            }
+            Some(msg) = next_of(&mut odometry_stream) => {
+                let Some(msg) = received(node, core, &mut limiter, wall_s(), Input::Position, msg) else { continue };
+                names.saw_world(&msg.header.frame_id);
+                let now = now_s(node);
+                stepped = Some((convert::feed_odometry(&mut lock(core), &msg, now), msg.header.stamp));
+            }
+            Some(msg) = next_of(&mut fix_stream) => {
                 let Some(msg) = received(node, core, &mut limiter, wall_s(), Input::Position, msg) else { continue };
                 let now = now_s(node);
-                let (result, events) = {
-                    let mut g = lock(core);
-                    let r = convert::feed_position(&mut g, &msg, now);
-                    (r, g.take_events())
-                };
-                match &result {
-                    Ok(out) => io.publish(out, msg.header.stamp),
-                    Err(n) => log::trace!("no step: {n:?}"),
-                }
-                log_input(node, &mut limiter, wall_s(), &result, events);
+                stepped = Some((convert::feed_fix(&mut lock(core), &msg, now), msg.header.stamp));
             }
-            Some(msg) = heading_stream.next() => {
+            Some(msg) = next_of(&mut heading_stream) => {
                 let Some(msg) = received(node, core, &mut limiter, wall_s(), Input::Heading, msg) else { continue };
                 let now = now_s(node);
                 let result = convert::feed_heading(&mut lock(core), &msg, now);
                 log_input(node, &mut limiter, wall_s(), &result, Vec::new());
+                continue;
+            }
+            Some(msg) = next_of(&mut imu_stream) => {
+                let Some(msg) = received(node, core, &mut limiter, wall_s(), Input::Heading, msg) else { continue };
+                let now = now_s(node);
+                let result = convert::feed_imu(&mut lock(core), &msg, now);
+                log_input(node, &mut limiter, wall_s(), &result, Vec::new());
+                continue;
             }
             Some(msg) = velocity_stream.next() => {
                 let Some(msg) = received(node, core, &mut limiter, wall_s(), Input::RelativeVelocity, msg) else { continue };
+                names.saw_body(&msg.header.frame_id);
                 let now = now_s(node);
                 let result = convert::feed_velocity(&mut lock(core), &msg, now);
                 log_input(node, &mut limiter, wall_s(), &result, Vec::new());
+                continue;
             }
             Some(msg) = path_stream.next() => {
                 let Some(msg) = received(node, core, &mut limiter, wall_s(), Input::Path, msg) else { continue };
-                let flat = convert::path_waypoints(&msg);
+                let world = lock(core).config().default_world_frame;
+                let flat = convert::path_waypoints(&msg, world);
+                if last_path.as_ref().is_some_and(|(t, f)| *t == msg.header.stamp && *f == flat) {
+                    continue;
+                }
+                last_path = Some((msg.header.stamp, flat.clone()));
                 // (A path is taken in every lifecycle state: it is configuration.)
-                // Through the parameter, so that `waypoints` always shows the path in force.
-                match node.set_param(WAYPOINTS, ParamValue::DoubleArray(flat)) {
-                    Ok(()) => node.log(LogLevel::Info, &format!("new path with {} waypoints: the particle restarts at the first", msg.poses.len())),
+                // Through the parameters, so that `waypoints` always shows the
+                // path in force; a geodetic route gives way to it.
+                let mut change = vec![(WAYPOINTS.to_string(), ParamValue::DoubleArray(flat))];
+                if !lock(core).config().waypoints_geo.is_empty() {
+                    change.push((WAYPOINTS_GEO.to_string(), ParamValue::DoubleArray(Vec::new())));
+                }
+                let result = node.set_params(&change).map(|()| msg.poses.len()).map_err(|e| e.to_string());
+                match &result {
+                    Ok(n) => node.log(LogLevel::Info, &format!("new path with {n} waypoints: the particle restarts at the first")),
                     Err(e) => node.log(LogLevel::Warn, &format!("rejected path: {e}; keeping the old one")),
                 }
+                published("path_status", io.path_status.publish(path_status(&fqn, Some(&msg), &result)));
+                continue;
             }
             _ = diag_timer.tick() => {
                 if let Err(e) = node.follow_clock_if_needed() {
@@ -337,8 +552,21 @@ async fn guidance_loop(
                     }
                 }
                 published("/diagnostics", io.diagnostics.publish(convert::diagnostic_array(&diag_name, &report, node.now_or_zero())));
+                continue;
             }
         }
+        let Some((result, stamp)) = stepped else {
+            continue;
+        };
+        let (events, frame) = {
+            let mut g = lock(core);
+            (g.take_events(), g.config().output_frame)
+        };
+        match &result {
+            Ok(out) => io.publish(out, stamp, frame, &names),
+            Err(n) => log::trace!("no step: {n:?}"),
+        }
+        log_input(node, &mut limiter, wall_s(), &result, events);
     }
 }
 

@@ -57,6 +57,10 @@ pub enum TopicQos {
     Reliable,
     /// Reliable transient-local keep-last 1 ("latched").
     Latched,
+    /// A command that must not be lost: two subscriptions, reliable
+    /// volatile (matches rclpy's default publisher) and reliable
+    /// transient-local (picks up a latched one published earlier).
+    Command,
 }
 
 impl TopicQos {
@@ -66,6 +70,7 @@ impl TopicQos {
             BestEffort => "best_effort",
             Reliable => "reliable",
             Latched => "reliable_transient_local",
+            Command => "reliable+reliable_transient_local",
         }
     }
 
@@ -77,12 +82,14 @@ impl TopicQos {
             (Reliable, _) => qos::publisher(),
             (Latched, In) => qos::latched_subscription(),
             (Latched, Out) => qos::latched_publisher(),
+            // The volatile one; the shell adds the transient-local twin.
+            (Command, _) => qos::publisher(),
         }
     }
 }
 
 use Direction::{In, Out};
-use TopicQos::{BestEffort, Latched, Reliable};
+use TopicQos::{BestEffort, Command, Latched, Reliable};
 
 /// `nav/position`: one guidance step per message.
 pub const POSITION: TopicSpec = topic(
@@ -90,7 +97,7 @@ pub const POSITION: TopicSpec = topic(
     "geometry_msgs/msg/PointStamped",
     In,
     BestEffort,
-    "x North, y East (m); one guidance step per message, dt from the stamps",
+    "pose_input split: frame per frame_id (ned: x North; map: x East); one step per message, dt from the stamps",
 );
 /// `nav/heading`.
 pub const HEADING: TopicSpec = topic(
@@ -98,7 +105,31 @@ pub const HEADING: TopicSpec = topic(
     "std_msgs/msg/Float64",
     In,
     BestEffort,
-    "psi (rad, clockwise from North)",
+    "psi (rad, clockwise from North); pose_input split",
+);
+/// `nav/odometry`.
+pub const ODOMETRY: TopicSpec = topic(
+    "nav/odometry",
+    "nav_msgs/msg/Odometry",
+    In,
+    BestEffort,
+    "pose_input odometry: position and heading (frame per frame_id); the twist (over ground) is not used",
+);
+/// `nav/fix`.
+pub const FIX: TopicSpec = topic(
+    "nav/fix",
+    "sensor_msgs/msg/NavSatFix",
+    In,
+    BestEffort,
+    "pose_input navsatfix: one guidance step per fix, about the datum; NO_FIX dropped",
+);
+/// `nav/imu`.
+pub const IMU: TopicSpec = topic(
+    "nav/imu",
+    "sensor_msgs/msg/Imu",
+    In,
+    BestEffort,
+    "pose_input navsatfix: heading from the orientation (ENU unless the frame ends in _frd)",
 );
 /// `nav/relative_velocity`.
 pub const RELATIVE_VELOCITY: TopicSpec = topic(
@@ -106,15 +137,39 @@ pub const RELATIVE_VELOCITY: TopicSpec = topic(
     "geometry_msgs/msg/TwistStamped",
     In,
     BestEffort,
-    "through the water: linear.x ur, linear.y vr (m/s), angular.z r",
+    "through the water (never over ground): linear.x forward, linear.y (FRD starboard, FLU port) m/s",
 );
 /// `guidance/path`.
 pub const PATH: TopicSpec = topic(
     "guidance/path",
     "nav_msgs/msg/Path",
     In,
-    BestEffort,
-    "poses' position.x North, .y East; replaces the waypoints",
+    Command,
+    "replaces the waypoints; frame per frame_id (map: ENU); a latched path is picked up at start",
+);
+/// `guidance/path_status`.
+pub const PATH_STATUS: TopicSpec = topic(
+    "guidance/path_status",
+    "diagnostic_msgs/msg/DiagnosticStatus",
+    Out,
+    Latched,
+    "the latest path accepted (level OK) or rejected (ERROR), with its stamp",
+);
+/// `guidance/heading_ref_stamped`.
+pub const HEADING_REF_STAMPED: TopicSpec = topic(
+    "guidance/heading_ref_stamped",
+    "geometry_msgs/msg/QuaternionStamped",
+    Out,
+    Reliable,
+    "psi_d as a yaw quaternion in output_frame, stamped with the position it answers",
+);
+/// `guidance/surge_ref_stamped`.
+pub const SURGE_REF_STAMPED: TopicSpec = topic(
+    "guidance/surge_ref_stamped",
+    "geometry_msgs/msg/TwistStamped",
+    Out,
+    Reliable,
+    "u_rd as linear.x through the water, stamped with the position it answers",
 );
 /// `guidance/heading_ref`.
 pub const HEADING_REF: TopicSpec = topic(
@@ -122,7 +177,7 @@ pub const HEADING_REF: TopicSpec = topic(
     "std_msgs/msg/Float64",
     Out,
     Reliable,
-    "psi_d (rad), eq. (15)",
+    "psi_d (rad), eq. (15); NED heading, or ENU yaw with output_frame enu",
 );
 /// `guidance/surge_ref`.
 pub const SURGE_REF: TopicSpec = topic(
@@ -146,7 +201,7 @@ pub const CURRENT_DIRECTION: TopicSpec = topic(
     "std_msgs/msg/Float64",
     Out,
     Latched,
-    "beta_c_hat (rad, flowing toward), eq. (45)",
+    "beta_c_hat (rad, flowing toward), eq. (45), in output_frame",
 );
 /// `guidance/current/velocity`.
 pub const CURRENT_VELOCITY: TopicSpec = topic(
@@ -154,7 +209,7 @@ pub const CURRENT_VELOCITY: TopicSpec = topic(
     "geometry_msgs/msg/Vector3Stamped",
     Out,
     Latched,
-    "x Vx_hat North, y Vy_hat East (m/s)",
+    "Vc_hat (m/s) in output_frame (ned: x North; enu: x East), stamped",
 );
 /// `guidance/tracking_error`.
 pub const TRACKING_ERROR: TopicSpec = topic(
@@ -162,7 +217,7 @@ pub const TRACKING_ERROR: TopicSpec = topic(
     "geometry_msgs/msg/Vector3Stamped",
     Out,
     Reliable,
-    "x xe, y ye (m), eqs. (9)-(10)",
+    "x xe, y ye (m), eqs. (9)-(10); ye to starboard (ned) or to port (enu)",
 );
 /// `/diagnostics`.
 pub const DIAGNOSTICS: TopicSpec = topic(
@@ -227,7 +282,15 @@ pub const SIM_RELATIVE_VELOCITY: TopicSpec = topic(
     "geometry_msgs/msg/TwistStamped",
     Out,
     Reliable,
-    "ur, vr (m/s), r (rad/s), body x forward, y starboard",
+    "ur, vr (m/s), r (rad/s) through the water, frame base_link_frd (x forward, y starboard)",
+);
+/// The sim's `nav/odometry`.
+pub const SIM_ODOMETRY: TopicSpec = topic(
+    "nav/odometry",
+    "nav_msgs/msg/Odometry",
+    Out,
+    Reliable,
+    "with publish_odometry: REP 105 pose in map (ENU), twist over ground in base_link (FLU)",
 );
 /// `sim/current_truth`.
 pub const CURRENT_TRUTH: TopicSpec = topic(
@@ -266,11 +329,17 @@ pub const CLOCK_OUT: TopicSpec = topic(
 pub const GUIDANCE: &[TopicSpec] = &[
     POSITION,
     HEADING,
+    ODOMETRY,
+    FIX,
+    IMU,
     RELATIVE_VELOCITY,
     PATH,
     CLOCK_IN,
     HEADING_REF,
     SURGE_REF,
+    HEADING_REF_STAMPED,
+    SURGE_REF_STAMPED,
+    PATH_STATUS,
     CURRENT_SPEED,
     CURRENT_DIRECTION,
     CURRENT_VELOCITY,
@@ -288,6 +357,7 @@ pub const VESSEL_SIM: &[TopicSpec] = &[
     SIM_POSITION,
     SIM_HEADING,
     SIM_RELATIVE_VELOCITY,
+    SIM_ODOMETRY,
     CURRENT_TRUTH,
     CLOCK_OUT,
     PARAMETER_EVENTS,

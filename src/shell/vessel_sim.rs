@@ -5,6 +5,7 @@
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
+use adaptive_los_core::HullParams;
 use futures::StreamExt;
 use ros2_client::ros2::LogLevel;
 use ros2_client::{Publisher, Subscription};
@@ -12,11 +13,13 @@ use ros2_client::{Publisher, Subscription};
 use super::cli::NodeHelp;
 use super::topics::{self, advertise, subscribe};
 use super::{build_node, lock, prepare, published, runtime, NodeError, FRAME_ID, SIM_NODE_NAME};
+use crate::node::frames::{quaternion_of_heading, WorldFrame};
 use crate::node::rate_limit::{RateLimiter, Verdict};
 use crate::node::vessel_sim::faults::DelayLine;
 use crate::node::vessel_sim::{SimConfig, SimNode, SimOutput};
 use crate::ros::msg::{
-    time_from_secs, Clock, Float64, Header, Point, PointStamped, Twist, TwistStamped, Vector3,
+    time_from_secs, Clock, Float64, Header, Odometry, Point, PointStamped, Pose,
+    PoseWithCovariance, Quaternion, Twist, TwistStamped, TwistWithCovariance, Vector3,
     Vector3Stamped,
 };
 use crate::ros::{shutdown, RosArgs, RosError, RosNode};
@@ -26,7 +29,8 @@ pub const SIM_HELP: NodeHelp = NodeHelp {
     binary: "vessel_sim_node",
     node: SIM_NODE_NAME,
     about: "a simulated vessel for closing the loop with guidance_node over ROS 2: \
-            the references in, a vessel in a constant current, its sensors out \
+            the references in, a vessel in a constant current (kinematic, or a 3-DOF \
+            hull with thrusters: vessel_mode otter, vessel_file), its sensors out \
             (with optional noise and injected faults), /clock when time is scaled.",
     topics: topics::VESSEL_SIM,
     services: "none besides the parameter services (not a managed node)",
@@ -37,11 +41,28 @@ pub const SIM_HELP: NodeHelp = NodeHelp {
 /// # Errors
 /// Invalid arguments or parameters, or the middleware failing to start.
 pub fn sim_main<I: IntoIterator<Item = String>>(argv: I) -> Result<(), NodeError> {
-    let Some((args, config)) = prepare::<SimConfig, I>(argv, &SIM_HELP)? else {
+    let Some((args, mut config)) = prepare::<SimConfig, I>(argv, &SIM_HELP)? else {
         return Ok(());
     };
+    config.hull = load_vessel_file(&config.vessel_file)?;
     let core = Arc::new(Mutex::new(SimNode::new(config.clone())?));
     runtime()?.block_on(run_sim(args, config, core))
+}
+
+/// The hull in `vessel_file`: `None` for an empty name (the built-in
+/// Otter); an unreadable or invalid file is one line of error (exit 2).
+fn load_vessel_file(path: &str) -> Result<Option<HullParams>, NodeError> {
+    if path.is_empty() {
+        return Ok(None);
+    }
+    std::fs::read_to_string(path)
+        .map_err(|e| e.to_string())
+        .and_then(|text| crate::sim::hull_from_yaml(&text).map_err(|e| e.to_string()))
+        .map(Some)
+        .map_err(|e| {
+            let one_line = e.split_whitespace().collect::<Vec<_>>().join(" ");
+            NodeError::Config(format!("vessel_file {path}: {one_line}"))
+        })
 }
 
 async fn run_sim(
@@ -52,11 +73,17 @@ async fn run_sim(
     let signals = shutdown::ShutdownSignals::install()?;
     let mut node = build_node(args, &config, &core)?;
 
-    let io = SimIo::new(&mut node)?;
+    let io = SimIo::new(&mut node, &config)?;
     let spinner = node.spawn_background_tokio()?;
     log::info!(
-        "{} up: {} Hz, time scale {}, current {} m/s toward {} deg",
+        "{} up: vessel {}{}, {} Hz, time scale {}, current {} m/s toward {} deg",
         node.fully_qualified_name(),
+        config.vessel_mode,
+        if config.vessel_file.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", config.vessel_file)
+        },
         config.rate_hz,
         config.time_scale,
         config.current.speed_m_s,
@@ -68,7 +95,8 @@ async fn run_sim(
             &format!("sensor fault injection on: {:?}", config.faults),
         );
     }
-    let result = sim_loop(&mut node, &core, &config, io, signals).await;
+    let result = sim_loop(&mut node, &core, &config, &io, signals).await;
+    io.close().await;
     let counts = lock(&core).fault_counts();
     if counts != Default::default() {
         log::info!("faults injected: {counts:?}");
@@ -84,19 +112,41 @@ struct SimIo {
     position: Publisher<PointStamped>,
     heading: Publisher<Float64>,
     velocity: Publisher<TwistStamped>,
+    odometry: Option<Publisher<Odometry>>,
     truth: Publisher<Vector3Stamped>,
 }
 
 impl SimIo {
-    fn new(node: &mut RosNode) -> Result<Self, RosError> {
+    fn new(node: &mut RosNode, config: &SimConfig) -> Result<Self, RosError> {
         Ok(Self {
             heading_ref: subscribe(node, topics::SIM_HEADING_REF)?,
             surge_ref: subscribe(node, topics::SIM_SURGE_REF)?,
             position: advertise(node, topics::SIM_POSITION)?,
             heading: advertise(node, topics::SIM_HEADING)?,
             velocity: advertise(node, topics::SIM_RELATIVE_VELOCITY)?,
+            odometry: if config.publish_odometry {
+                Some(advertise(node, topics::SIM_ODOMETRY)?)
+            } else {
+                None
+            },
             truth: advertise(node, topics::CURRENT_TRUTH)?,
         })
+    }
+
+    /// Every entity dropped, gently (see [`shutdown::drop_entities`]).
+    async fn close(self) {
+        let mut entities: Vec<Box<dyn Send>> = vec![
+            Box::new(self.heading_ref),
+            Box::new(self.surge_ref),
+            Box::new(self.position),
+            Box::new(self.heading),
+            Box::new(self.velocity),
+            Box::new(self.truth),
+        ];
+        if let Some(o) = self.odometry {
+            entities.push(Box::new(o));
+        }
+        shutdown::drop_entities(entities).await;
     }
 
     /// The `/clock` publisher, created only while the sim publishes clock:
@@ -151,7 +201,8 @@ impl SimIo {
         published(
             "nav/relative_velocity",
             self.velocity.publish(TwistStamped {
-                header: Header::new(stamp, "base_link"),
+                // FRD content, so an FRD name (REP 103 reserves base_link for FLU).
+                header: Header::new(stamp, "base_link_frd"),
                 twist: Twist {
                     linear: planar(m.ur_m_s, m.vr_m_s),
                     angular: Vector3 {
@@ -162,6 +213,9 @@ impl SimIo {
                 },
             }),
         );
+        if let Some(odometry) = &self.odometry {
+            published("nav/odometry", odometry.publish(rep105_odometry(s)));
+        }
         // Position last: it triggers the guidance step, which then already
         // has this tick's heading and velocity.
         published(
@@ -178,11 +232,54 @@ impl SimIo {
     }
 }
 
+/// The measured state as a REP 105 `nav_msgs/Odometry`: pose in ENU
+/// `map`, twist over ground (what a navigation filter reports, not the
+/// velocity through the water) in FLU `base_link`.
+fn rep105_odometry(s: &SimOutput) -> Odometry {
+    let m = &s.measured;
+    let [x, y, z, w] = quaternion_of_heading(WorldFrame::Enu, m.heading_rad);
+    let ground = m.ground_velocity_ned(s.current_ned_m_s);
+    let (sn, c) = m.heading_rad.sin_cos();
+    // Ground velocity in FRD body axes, then FLU (y and z flip).
+    let (u_g, v_g) = (ground.x * c + ground.y * sn, -ground.x * sn + ground.y * c);
+    let stamp = time_from_secs(s.t_s);
+    Odometry {
+        header: Header::new(stamp, "map"),
+        child_frame_id: "base_link".to_string(),
+        pose: PoseWithCovariance {
+            pose: Pose {
+                position: Point {
+                    x: m.position_ned.y,
+                    y: m.position_ned.x,
+                    z: 0.0,
+                },
+                orientation: Quaternion { x, y, z, w },
+            },
+            ..PoseWithCovariance::default()
+        },
+        twist: TwistWithCovariance {
+            twist: Twist {
+                linear: Vector3 {
+                    x: u_g,
+                    y: -v_g,
+                    z: 0.0,
+                },
+                angular: Vector3 {
+                    x: 0.0,
+                    y: 0.0,
+                    z: -m.yaw_rate_rad_s,
+                },
+            },
+            ..TwistWithCovariance::default()
+        },
+    }
+}
+
 async fn sim_loop(
     node: &mut RosNode,
     core: &Mutex<SimNode>,
     config: &SimConfig,
-    io: SimIo,
+    io: &SimIo,
     mut signals: shutdown::ShutdownSignals,
 ) -> Result<(), NodeError> {
     // Hold simulated time at zero until a guidance node is matched both

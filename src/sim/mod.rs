@@ -8,13 +8,16 @@ mod scenario;
 mod summary;
 
 pub use run::{run, run_law_with, run_with, Sample};
-pub use scenario::{CurrentSpec, Scenario, StartPose, VesselKind, SECTION_VI_YAML};
+pub use scenario::{
+    hull_from_yaml, CurrentSpec, Scenario, StartPose, VesselKind, OTTER_HULL_YAML,
+    OTTER_SCENARIO_YAML, SECTION_VI_YAML,
+};
 pub use summary::{
     absolute_sideslip_rad, analytic_steady_state, ConvergenceTimes, FinalValues, SinceTime,
     Summary, SummaryBuilder,
 };
 
-use adaptive_los_core::GuidanceError;
+use adaptive_los_core::{GuidanceError, HullError};
 
 /// What a simulation can refuse.
 #[derive(Debug, thiserror::Error, Clone, PartialEq)]
@@ -25,4 +28,10 @@ pub enum SimError {
     /// The law refused its parameters, its path or a step.
     #[error(transparent)]
     Guidance(#[from] GuidanceError),
+    /// A hull file that is not valid YAML or has unknown or missing fields.
+    #[error("invalid hull file: {0}")]
+    InvalidHull(String),
+    /// A hull or hull autopilot out of range.
+    #[error(transparent)]
+    Hull(#[from] HullError),
 }

@@ -44,19 +44,21 @@ where
     L::Detail: Into<LawDetail>,
     F: FnMut(&Sample),
 {
-    let mut vessel = scenario.vessel();
+    let mut vessel = scenario.vessel()?;
     let dt = scenario.dt_s;
     let steps = (scenario.duration_s / dt).round() as usize;
     // Remark 1: the ideal vessel's surge is the law's own reference.
     let mut surge = IdealSurgeLoop::new(vessel.state.ur_m_s);
     for k in 0..=steps {
         let meas = vessel.state.measurement();
-        let out = match vessel.mode {
-            VesselMode::Ideal => law.step_ideal(&meas, dt, &mut surge)?,
-            VesselMode::Autopilot(_) => law.step(&meas, dt)?,
+        let ideal = matches!(vessel.mode, VesselMode::Ideal);
+        let out = if ideal {
+            law.step_ideal(&meas, dt, &mut surge)?
+        } else {
+            law.step(&meas, dt)?
         }
         .map_detail(Into::into);
-        if vessel.mode == VesselMode::Ideal {
+        if ideal {
             vessel.state.heading_rad = out.psi_d_rad;
             vessel.state.ur_m_s = out.u_rd_m_s;
             vessel.state.vr_m_s = 0.0;

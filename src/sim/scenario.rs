@@ -8,9 +8,11 @@ use std::str::FromStr;
 use adaptive_los_core::angle::wrap_to_pi;
 use adaptive_los_core::current;
 use adaptive_los_core::frames::{unit_ned, PointNed, VectorNed};
+use adaptive_los_core::vessel::hull::otter::otter;
 use adaptive_los_core::{
-    AdaptiveLosParams, AlosParams, AnyLaw, AutopilotParams, GuidanceError, IlosParams, LawKind,
-    LawParams, LosParams, Vessel, VesselMode, VesselState, WaypointPath,
+    AdaptiveLosParams, AlosParams, AnyLaw, AutopilotParams, GuidanceError, HullAutopilotParams,
+    HullParams, HullSim, IlosParams, LawKind, LawParams, LosParams, Vessel, VesselMode,
+    VesselState, WaypointPath,
 };
 use serde::{Deserialize, Serialize};
 
@@ -18,6 +20,24 @@ use super::SimError;
 
 /// The paper's Section VI scenario, as shipped in `msg_config/scenarios/`.
 pub const SECTION_VI_YAML: &str = include_str!("../../msg_config/scenarios/section_vi.yaml");
+
+/// The Otter route, as shipped in `msg_config/scenarios/`.
+pub const OTTER_SCENARIO_YAML: &str = include_str!("../../msg_config/scenarios/otter.yaml");
+
+/// The Otter hull file, as shipped in `msg_config/vessels/` (equal to the
+/// core's built-in Otter; a test keeps them so).
+pub const OTTER_HULL_YAML: &str = include_str!("../../msg_config/vessels/otter.yaml");
+
+/// Reads and checks a hull file (`msg_config/vessels/*.yaml`).
+///
+/// # Errors
+/// Malformed YAML, an unknown or missing field, or an invalid hull.
+pub fn hull_from_yaml(text: &str) -> Result<HullParams, SimError> {
+    let h: HullParams =
+        serde_yaml_ng::from_str(text).map_err(|e| SimError::InvalidHull(e.to_string()))?;
+    HullSim::new(h.clone(), HullAutopilotParams::default())?;
+    Ok(h)
+}
 
 /// Initial pose of the vessel.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -65,17 +85,21 @@ pub enum VesselKind {
     Ideal,
     /// Heading and surge lags with rate limits.
     Autopilot,
+    /// A 3-DOF hull with thrusters and its autopilot: the Otter USV, or the
+    /// scenario's `hull`.
+    Otter,
 }
 
 impl VesselKind {
     /// Every vessel model.
-    pub const ALL: [VesselKind; 2] = [VesselKind::Ideal, VesselKind::Autopilot];
+    pub const ALL: [VesselKind; 3] = [VesselKind::Ideal, VesselKind::Autopilot, VesselKind::Otter];
 
     /// The lowercase name, as in scenario files and `--vessel`.
     pub fn name(self) -> &'static str {
         match self {
             VesselKind::Ideal => "ideal",
             VesselKind::Autopilot => "autopilot",
+            VesselKind::Otter => "otter",
         }
     }
 }
@@ -95,7 +119,7 @@ impl FromStr for VesselKind {
             .find(|k| k.name().eq_ignore_ascii_case(s.trim()))
             .ok_or_else(|| {
                 SimError::InvalidScenario(format!(
-                    "unknown vessel `{s}`: expected ideal or autopilot"
+                    "unknown vessel `{s}`: expected ideal, autopilot or otter"
                 ))
             })
     }
@@ -139,6 +163,16 @@ pub struct Scenario {
     /// Autopilot response, used when `vessel` is `autopilot`.
     #[serde(default)]
     pub autopilot: AutopilotParams,
+    /// The hull, used when `vessel` is `otter`; absent: the built-in Otter.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hull: Option<HullParams>,
+    /// The hull's autopilot, used when `vessel` is `otter`.
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub hull_autopilot: HullAutopilotParams,
+}
+
+fn is_default<T: Default + PartialEq>(v: &T) -> bool {
+    *v == T::default()
 }
 
 impl Scenario {
@@ -205,6 +239,9 @@ impl Scenario {
         self.guidance.validate()?;
         self.law_params().validate()?;
         self.autopilot.validate()?;
+        if self.vessel == VesselKind::Otter {
+            self.hull_sim()?;
+        }
         let finite = [
             self.start.north_m,
             self.start.east_m,
@@ -249,9 +286,21 @@ impl Scenario {
         )
     }
 
+    /// The hull and its autopilot: `hull`, or the built-in Otter.
+    ///
+    /// # Errors
+    /// An invalid hull or hull autopilot.
+    pub fn hull_sim(&self) -> Result<HullSim, SimError> {
+        let hull = self.hull.clone().unwrap_or_else(otter);
+        Ok(HullSim::new(hull, self.hull_autopilot)?)
+    }
+
     /// The vessel at its start pose.
-    pub fn vessel(&self) -> Vessel {
-        Vessel {
+    ///
+    /// # Errors
+    /// An invalid hull (only with `vessel: otter`).
+    pub fn vessel(&self) -> Result<Vessel, SimError> {
+        Ok(Vessel {
             state: VesselState {
                 position_ned: PointNed::new(self.start.north_m, self.start.east_m),
                 heading_rad: wrap_to_pi(self.start.heading_deg.to_radians()),
@@ -266,7 +315,8 @@ impl Scenario {
             mode: match self.vessel {
                 VesselKind::Ideal => VesselMode::Ideal,
                 VesselKind::Autopilot => VesselMode::Autopilot(self.autopilot),
+                VesselKind::Otter => VesselMode::Hull(Box::new(self.hull_sim()?)),
             },
-        }
+        })
     }
 }

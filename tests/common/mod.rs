@@ -493,7 +493,7 @@ impl Monitor {
     pub fn send_velocity(&self, t_s: f64, ur: f64, vr: f64) {
         self.velocity
             .publish(TwistStamped {
-                header: Header::new(time_from_secs(t_s), "base_link"),
+                header: Header::new(time_from_secs(t_s), "base_link_frd"),
                 twist: Twist {
                     linear: Vector3 {
                         x: ur,

@@ -84,6 +84,9 @@ def test_package_xml_is_format_3_ament_cargo_with_the_message_packages():
     assert root.findtext("version") == version, "package.xml and Cargo.toml versions differ"
     assert root.findtext("export/build_type") == "ament_cargo"
     depends = {e.text for e in root.findall("exec_depend")}
-    for pkg in ("std_msgs", "geometry_msgs", "nav_msgs", "diagnostic_msgs", "rosgraph_msgs",
-                "rcl_interfaces", "lifecycle_msgs", "launch_ros"):
+    # Every message package of the topic table, and what the launch files use.
+    topics = (Path(__file__).resolve().parents[2] / "msg_config" / "topics.yaml").read_text()
+    used = set(re.findall(r"type: (\w+)/msg/", topics))
+    assert {"sensor_msgs", "nav_msgs", "geometry_msgs"} <= used, used
+    for pkg in sorted(used | {"rcl_interfaces", "lifecycle_msgs", "launch_ros"}):
         assert pkg in depends, pkg

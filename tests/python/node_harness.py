@@ -244,6 +244,30 @@ def wrap_deg(a):
     return (a + 180.0) % 360.0 - 180.0
 
 
+def make_path(points, stamp_s, frame_id="ned"):
+    """A nav_msgs/Path through `points` (x, y in the frame `frame_id`)."""
+    from geometry_msgs.msg import PoseStamped
+    from nav_msgs.msg import Path
+
+    msg = Path()
+    msg.header.frame_id = frame_id
+    msg.header.stamp = time_msg(stamp_s)
+    for x, y in points:
+        p = PoseStamped()
+        p.pose.position.x, p.pose.position.y = float(x), float(y)
+        msg.poses.append(p)
+    return msg
+
+
+def path_status_for(statuses, stamp):
+    """The latest guidance/path_status that answers the path stamped `stamp`."""
+    for s in reversed(statuses):
+        v = diag_values(s)
+        if v.get("stamp_sec") == str(stamp.sec) and v.get("stamp_nanosec") == str(stamp.nanosec):
+            return s
+    return None
+
+
 def latched_qos():
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -342,7 +366,7 @@ class NavFeed:
         self.hdg.publish(Float64(data=float(psi)))
         vel = TwistStamped()
         vel.header.stamp = stamp
-        vel.header.frame_id = "base_link"
+        vel.header.frame_id = "base_link_frd"
         vel.twist.linear.x, vel.twist.linear.y = float(ur), float(vr)
         self.vel.publish(vel)
         pos = PointStamped()

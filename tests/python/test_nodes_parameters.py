@@ -84,7 +84,8 @@ def file_descriptions():
     out, comment = {}, []
     for line in GUIDANCE_PARAMS.read_text().splitlines():
         text = line.strip()
-        if text.startswith("# ---") or not line.startswith("    "):
+        if text.startswith("# ---") or not line.startswith("    ") or text.endswith("(empty by default)"):
+            # (An empty array stays commented out: rcl cannot type `[]`.)
             comment = []
         elif text.startswith("#"):
             comment.append(text[1:].strip())

@@ -2,8 +2,8 @@
 //! underactuated vehicles: the adaptive LOS guidance law and observers of
 //! A. M. Lekkas and T. I. Fossen, IEEE CCA 2014, restated with three
 //! corrected signs in the repository's `docs/EQUATIONS.md`, the LOS, ILOS
-//! and ALOS laws it is compared with, waypoint paths and kinematic vessel
-//! models.
+//! and ALOS laws it is compared with, waypoint paths, kinematic vessel
+//! models and a 3-DOF hull (the Otter USV) with its autopilot.
 //!
 //! Plain Rust that the compiler keeps pure: no I/O, no clock reads, no
 //! middleware, no allocation per step; its only dependencies are
@@ -56,4 +56,7 @@ pub use laws::{
 };
 pub use path::{PathErrors, WaypointPath};
 pub use registry::{AnyLaw, AnyOutput, LawDetail, LawKind, LawParams};
-pub use vessel::{AutopilotParams, Vessel, VesselMode, VesselState};
+pub use vessel::{
+    AutopilotParams, HullAutopilotParams, HullError, HullParams, HullSim, Vessel, VesselMode,
+    VesselState,
+};

@@ -13,6 +13,11 @@ use adaptive_los_core::{
     AdaptiveLosParams, AnyLaw, GuidanceError, LawKind, LawParams, WaypointPath,
 };
 
+use std::fmt;
+use std::str::FromStr;
+
+use crate::node::frames::{BodyFrame, WorldFrame};
+use crate::node::geodesy::{check_lat_lon, Datum};
 use crate::param::{render_params_file, ParamError, ParamSpec, ParamTable, Range, Slot};
 
 fn invalid(reason: String) -> ParamError {
@@ -46,6 +51,62 @@ pub struct GuidanceConfig {
     /// Configure and activate at start (the managed-node lifecycle); off:
     /// the node waits, unconfigured, for `change_state`.
     pub autostart: bool,
+    /// Where position and heading come from (read at start).
+    pub pose_input: PoseInput,
+    /// The world frame of inputs with an empty `frame_id`.
+    pub default_world_frame: WorldFrame,
+    /// The body frame of twists with an empty `frame_id`.
+    pub default_body_frame: BodyFrame,
+    /// The frame of the references and the current estimate.
+    pub output_frame: WorldFrame,
+    /// Latitude of the local NED origin, deg (WGS84); 0 with
+    /// `datum_longitude_deg` 0 means none given.
+    pub datum_latitude_deg: f64,
+    /// Longitude of the local NED origin, deg (WGS84).
+    pub datum_longitude_deg: f64,
+    /// A geodetic route `[lat0, lon0, lat1, lon1, ...]`, deg; when not
+    /// empty it is the path (converted about the datum) and `waypoints` is
+    /// not used.
+    pub waypoints_geo: Vec<f64>,
+}
+
+/// Where the node reads the vessel's position and heading. The velocity
+/// through the water always comes from `nav/relative_velocity`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PoseInput {
+    /// `nav/position` (PointStamped) and `nav/heading` (Float64).
+    Split,
+    /// `nav/odometry` (nav_msgs/Odometry): pose only; its twist is over
+    /// ground and is not the relative velocity.
+    Odometry,
+    /// `nav/fix` (sensor_msgs/NavSatFix) about the datum, heading from
+    /// `nav/imu` (sensor_msgs/Imu).
+    NavSatFix,
+}
+
+impl PoseInput {
+    /// Every mode, as the parameter names them.
+    pub const NAMES: [&'static str; 3] = ["split", "odometry", "navsatfix"];
+}
+
+impl fmt::Display for PoseInput {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(Self::NAMES[*self as usize])
+    }
+}
+
+impl FromStr for PoseInput {
+    type Err = ParamError;
+    fn from_str(s: &str) -> Result<Self, ParamError> {
+        match s {
+            "split" => Ok(PoseInput::Split),
+            "odometry" => Ok(PoseInput::Odometry),
+            "navsatfix" => Ok(PoseInput::NavSatFix),
+            _ => Err(invalid(format!(
+                "pose_input {s:?} is none of split, odometry, navsatfix"
+            ))),
+        }
+    }
 }
 
 impl Default for GuidanceConfig {
@@ -64,12 +125,21 @@ impl Default for GuidanceConfig {
             reset_after_s: 5.0,
             law_kind: LawKind::Adaptive,
             autostart: true,
+            pose_input: PoseInput::Split,
+            default_world_frame: WorldFrame::Ned,
+            default_body_frame: BodyFrame::Frd,
+            output_frame: WorldFrame::Ned,
+            datum_latitude_deg: 0.0,
+            datum_longitude_deg: 0.0,
+            waypoints_geo: Vec::new(),
         }
     }
 }
 
 /// Name of the waypoint parameter.
 pub const WAYPOINTS: &str = "waypoints";
+/// Name of the geodetic waypoint parameter.
+pub const WAYPOINTS_GEO: &str = "waypoints_geo";
 /// Name of the law parameter.
 pub const LAW: &str = "law";
 /// Name of the lifecycle start parameter.
@@ -104,6 +174,17 @@ static SPECS: &[ParamSpec<GuidanceConfig>] = &[
         section: None,
         slot: Slot::DoubleArray(|c| &mut c.waypoints_ne),
     },
+    Spec {
+        name: WAYPOINTS_GEO,
+        unit: "deg",
+        description: "Geodetic path [lat0, lon0, lat1, lon1, ...] (WGS84); when not empty it replaces waypoints, converted about the datum (the first point if no datum is set).",
+        range: Range::None,
+        read_only: false,
+        section: None,
+        slot: Slot::DoubleArray(|c| &mut c.waypoints_geo),
+    },
+    Spec::double("datum_latitude_deg", "deg", "Latitude of the local NED origin (WGS84); 0 with datum_longitude_deg 0 means no datum.", Range::float(-90.0, 90.0), |c| &mut c.datum_latitude_deg),
+    Spec::double("datum_longitude_deg", "deg", "Longitude of the local NED origin (WGS84).", Range::float(-180.0, 180.0), |c| &mut c.datum_longitude_deg),
     Spec::double("lookahead_m", "m", "Lookahead distance Delta, eq. (15).", Range::float(0.1, 1e4), |c| &mut c.law.lookahead_m).first_of("Guidance law, eqs. (15)-(45)"),
     Spec::double("virtual_speed_m_s", "m/s", "Speed Ut of the virtual particle, eqs. (6)-(7).", Range::float(0.01, 50.0), |c| &mut c.law.virtual_speed_m_s),
     Spec::double("kx", "1/s", "Along-track error gain kx, eq. (37).", Range::float(1e-3, 100.0), |c| &mut c.law.kx),
@@ -131,6 +212,70 @@ static SPECS: &[ParamSpec<GuidanceConfig>] = &[
             section: None,
             slot: Slot::Bool(|c| &mut c.autostart),
         }.first_of("Lifecycle"),
+    Spec {
+        name: "pose_input",
+        unit: "",
+        description: "Position and heading from: split (nav/position + nav/heading), odometry (nav/odometry pose; its twist is over ground, unused) or navsatfix (nav/fix about the datum + nav/imu heading).",
+        range: Range::None,
+        read_only: true,
+        section: None,
+        slot: Slot::Choice {
+            choices: &PoseInput::NAMES,
+            get: |c| c.pose_input.to_string(),
+            set: |c, s| {
+                c.pose_input = s.parse()?;
+                Ok(())
+            },
+        },
+    }.first_of("Inputs, frames and outputs (REP 103/105)"),
+    Spec {
+        name: "default_world_frame",
+        unit: "",
+        description: "World frame of inputs whose frame_id is empty (a named frame is NED if it is ned or ends in _ned, else ENU).",
+        range: Range::None,
+        read_only: false,
+        section: None,
+        slot: Slot::Choice {
+            choices: &["ned", "enu"],
+            get: |c| c.default_world_frame.to_string(),
+            set: |c, s| {
+                c.default_world_frame = s.parse().map_err(invalid)?;
+                Ok(())
+            },
+        },
+    },
+    Spec {
+        name: "default_body_frame",
+        unit: "",
+        description: "Body frame of twists whose frame_id is empty (a named frame is FRD if it ends in _frd, else FLU).",
+        range: Range::None,
+        read_only: false,
+        section: None,
+        slot: Slot::Choice {
+            choices: &["frd", "flu"],
+            get: |c| c.default_body_frame.to_string(),
+            set: |c, s| {
+                c.default_body_frame = s.parse().map_err(invalid)?;
+                Ok(())
+            },
+        },
+    },
+    Spec {
+        name: "output_frame",
+        unit: "",
+        description: "Frame of heading_ref, current direction and vectors: ned (heading clockwise from North) or enu (REP 103 yaw, counter-clockwise from East).",
+        range: Range::None,
+        read_only: false,
+        section: None,
+        slot: Slot::Choice {
+            choices: &["ned", "enu"],
+            get: |c| c.output_frame.to_string(),
+            set: |c, s| {
+                c.output_frame = s.parse().map_err(invalid)?;
+                Ok(())
+            },
+        },
+    },
 ];
 
 /// The comment at the head of `msg_config/guidance_node.yaml`.
@@ -159,8 +304,52 @@ impl GuidanceConfig {
     pub fn build_law(&self) -> Result<AnyLaw, GuidanceError> {
         AnyLaw::new(
             LawParams::matching(self.law_kind, &self.law),
-            WaypointPath::from_flat(&self.waypoints_ne)?,
+            WaypointPath::from_flat(&self.path_ne()?)?,
         )
+    }
+
+    /// The local NED origin: the datum parameters if either is non-zero,
+    /// else the first point of `waypoints_geo`, else none.
+    pub fn datum(&self) -> Option<Datum> {
+        if self.datum_latitude_deg != 0.0 || self.datum_longitude_deg != 0.0 {
+            return Datum::new(self.datum_latitude_deg, self.datum_longitude_deg).ok();
+        }
+        match self.waypoints_geo.as_slice() {
+            [lat, lon, ..] => Datum::new(*lat, *lon).ok(),
+            _ => None,
+        }
+    }
+
+    /// The path in force as a flat NED list: `waypoints_geo` about the
+    /// datum when given, else `waypoints`.
+    ///
+    /// # Errors
+    /// A geodetic route with an odd count or an angle out of range.
+    pub fn path_ne(&self) -> Result<Vec<f64>, GuidanceError> {
+        if self.waypoints_geo.is_empty() {
+            return Ok(self.waypoints_ne.clone());
+        }
+        let bad = GuidanceError::InvalidPath;
+        if !self.waypoints_geo.len().is_multiple_of(2) {
+            return Err(bad(format!(
+                "waypoints_geo has {} numbers: pairs of latitude, longitude expected",
+                self.waypoints_geo.len()
+            )));
+        }
+        for (k, p) in self.waypoints_geo.chunks_exact(2).enumerate() {
+            check_lat_lon(p[0], p[1]).map_err(|e| bad(format!("waypoints_geo point {k}: {e}")))?;
+        }
+        let datum = self
+            .datum()
+            .ok_or_else(|| bad("waypoints_geo: no datum".to_string()))?;
+        Ok(self
+            .waypoints_geo
+            .chunks_exact(2)
+            .flat_map(|p| {
+                let q = datum.to_ned(p[0], p[1]);
+                [q.x, q.y]
+            })
+            .collect())
     }
 }
 
@@ -174,7 +363,13 @@ impl ParamTable for GuidanceConfig {
     /// `max_position_m`, and `reset_after_s <= max_step_s`.
     fn validate(&self) -> Result<(), ParamError> {
         self.law.validate()?;
-        WaypointPath::from_flat(&self.waypoints_ne)?;
+        let path_ne = self.path_ne()?;
+        WaypointPath::from_flat(&path_ne)?;
+        if self.pose_input == PoseInput::NavSatFix && self.datum().is_none() {
+            return Err(invalid(
+                "pose_input navsatfix needs a datum: set datum_latitude_deg and datum_longitude_deg (or give waypoints_geo)".to_string(),
+            ));
+        }
         if !(self.input_timeout_s.is_finite() && self.input_timeout_s > 0.0) {
             return Err(invalid(format!(
                 "input_timeout_s = {} must be > 0",
@@ -187,8 +382,7 @@ impl ParamTable for GuidanceConfig {
                 self.max_position_m
             )));
         }
-        if let Some((k, w)) = self
-            .waypoints_ne
+        if let Some((k, w)) = path_ne
             .chunks_exact(2)
             .enumerate()
             .find(|(_, w)| w[0].hypot(w[1]) > self.max_position_m)

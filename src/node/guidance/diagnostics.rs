@@ -2,7 +2,7 @@
 //! report published on `/diagnostics` (level, one line, every value).
 
 use super::inputs::{DropReason, Input, FROZEN_POSITION_MIN_SPEED_M_S};
-use super::{Activation, GuidanceNode};
+use super::{Activation, GuidanceNode, WaterFinding};
 use crate::node::{Level, Report};
 
 /// Counters that the diagnostics report "since the previous report".
@@ -193,6 +193,9 @@ impl GuidanceNode {
                 format!("cross-path current estimate at the projection bound theta_y_bound_m_s = {theta_y_bound} m/s: the true cross current may be stronger"),
             ));
         }
+        if let Some(f) = self.water.finding() {
+            problems.push((Level::Warn, format!("through-water check: {f}")));
+        }
         if self.last.is_some_and(|o| o.u_rd_limited()) {
             problems.push((
                 Level::Warn,
@@ -262,6 +265,28 @@ impl GuidanceNode {
             );
         }
         kv("position_unchanged_s", format!("{frozen_s:.3}"));
+        if let Some(w) = self.water.stats() {
+            kv("ground_speed_m_s", format!("{:.3}", w.ground_speed_m_s));
+            kv(
+                "through_water_residual_m_s",
+                format!("{:.3}", w.residual_m_s),
+            );
+            kv(
+                "relative_velocity_vs_ground_m_s",
+                format!("{:.3}", w.water_only_m_s),
+            );
+        }
+        kv(
+            "through_water_check",
+            match self.water.finding() {
+                None if self.water.stats().is_none() => "warming_up",
+                None => "ok",
+                Some(WaterFinding::OverGround { .. }) => "over_ground",
+                Some(WaterFinding::MirroredSway { .. }) => "mirrored_sway",
+                Some(WaterFinding::Mismatch { .. }) => "mismatch",
+            }
+            .to_string(),
+        );
         kv("step_rate_hz", format!("{rate_hz:.1}"));
         kv("steps", self.steps.to_string());
         kv("rejected_messages", c.dropped_total().to_string());

@@ -64,16 +64,23 @@ pub enum DropReason {
     /// A position stamp more than `reset_after_s` ahead of the last
     /// guidance step's while less than that passed on the node clock.
     StampJumpAhead,
+    /// A satellite fix with status NO_FIX, or a non-finite covariance.
+    NoFix,
+    /// An orientation that gives no heading (not a unit quaternion, the
+    /// bow vertical, or an IMU saying it has no orientation estimate).
+    NoOrientation,
 }
 
 impl DropReason {
     /// Every reason, in diagnostics order.
-    pub const ALL: [DropReason; 5] = [
+    pub const ALL: [DropReason; 7] = [
         DropReason::NonFinite,
         DropReason::PositionOutOfRange,
         DropReason::SpeedOutOfRange,
         DropReason::StampBackwards,
         DropReason::StampJumpAhead,
+        DropReason::NoFix,
+        DropReason::NoOrientation,
     ];
 
     /// Snake-case name, as in the diagnostics key `dropped_<key>`.
@@ -84,6 +91,8 @@ impl DropReason {
             DropReason::SpeedOutOfRange => "speed_out_of_range",
             DropReason::StampBackwards => "stamp_backwards",
             DropReason::StampJumpAhead => "stamp_jump_ahead",
+            DropReason::NoFix => "no_fix",
+            DropReason::NoOrientation => "no_orientation",
         }
     }
 
@@ -143,7 +152,7 @@ pub(super) struct Stamped {
     pub at_s: f64,
 }
 
-fn dropped(input: Input, reason: DropReason, detail: String) -> Dropped {
+pub(super) fn dropped(input: Input, reason: DropReason, detail: String) -> Dropped {
     Dropped {
         input,
         reason,

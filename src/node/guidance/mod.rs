@@ -9,10 +9,14 @@ pub mod config;
 pub mod diagnostics;
 pub mod events;
 pub mod inputs;
+pub mod nav;
+pub mod water_check;
 
-pub use config::{GuidanceConfig, AUTOSTART, LAW, WAYPOINTS};
+pub use config::{GuidanceConfig, PoseInput, AUTOSTART, LAW, WAYPOINTS, WAYPOINTS_GEO};
 pub use events::{NoStep, NodeEvent};
 pub use inputs::{DropReason, Dropped, Input, RelativeVelocity, FROZEN_POSITION_MIN_SPEED_M_S};
+pub use nav::GeoFix;
+pub use water_check::{WaterCheck, WaterFinding};
 
 use adaptive_los_core::{
     AnyLaw, AnyOutput, GuidanceError, GuidanceLaw, LawKind, Measurement, PointNed, WaypointPath,
@@ -78,6 +82,8 @@ pub struct GuidanceNode {
     counters: Counters,
     counters_at_last_report: Counters,
     steps_at_last_report: (u64, f64),
+    /// Is the relative velocity really through the water?
+    water: WaterCheck,
 }
 
 impl GuidanceNode {
@@ -119,6 +125,7 @@ impl GuidanceNode {
             counters: Counters::default(),
             counters_at_last_report: Counters::default(),
             steps_at_last_report: (0, 0.0),
+            water: WaterCheck::default(),
         })
     }
 
@@ -153,6 +160,7 @@ impl GuidanceNode {
     /// across the pause.
     pub fn deactivate(&mut self) {
         self.last_step = None;
+        self.water.reset();
         self.activation = Activation::Inactive;
     }
 
@@ -170,6 +178,7 @@ impl GuidanceNode {
         self.resume = false;
         self.last_step = None;
         self.last = None;
+        self.water.reset();
     }
 
     /// Applies one parameter (validated here). A new waypoint list restarts
@@ -189,11 +198,12 @@ impl GuidanceNode {
     /// The reason the change is rejected; nothing changes then.
     pub fn set_params(&mut self, changes: &[(String, ParamValue)]) -> Result<(), ParamError> {
         let next = self.config.with_all(changes)?;
-        let new_path = next.waypoints_ne != self.config.waypoints_ne;
+        let next_path_ne = next.path_ne()?;
+        let new_path = next_path_ne != self.config.path_ne()?;
         let restart = next.law_kind != self.config.law_kind || new_path;
         // Build what can fail before anything changes.
         let path = if new_path {
-            Some(WaypointPath::from_flat(&next.waypoints_ne)?)
+            Some(WaypointPath::from_flat(&next_path_ne)?)
         } else {
             None
         };
@@ -354,6 +364,7 @@ impl GuidanceNode {
                     self.law.reset();
                     self.law_started = false;
                     self.last_step = None;
+                    self.water.reset();
                 }
                 StampVerdict::Drop(d) => return Err(self.drop_input(d)),
             }
@@ -392,6 +403,7 @@ impl GuidanceNode {
             }
             Ok(out) => {
                 if let Some(gap_s) = gap_s {
+                    self.water.reset();
                     self.counters.gap_resumes += 1;
                     self.event(NodeEvent::ResumedAfterGap { gap_s });
                 }
@@ -423,6 +435,17 @@ impl GuidanceNode {
             at_s: now_s,
         });
         self.law_started = true;
+        // Only a law that estimates the current can say what the ground
+        // track should be.
+        if let Some(c) = out.current() {
+            self.water.on_step(
+                stamp_s,
+                position_ned,
+                heading_rad,
+                (v.ur_m_s, v.vr_m_s),
+                c.velocity_ned_m_s,
+            );
+        }
         Ok(out)
     }
 
@@ -440,6 +463,7 @@ impl GuidanceNode {
 
     fn internal(&mut self, what: String) -> NoStep {
         self.counters.internal += 1;
+        self.water.reset();
         self.law.reset();
         self.law_started = false;
         self.last_step = None;
@@ -455,6 +479,11 @@ impl GuidanceNode {
     /// Messages dropped so far for `reason`.
     pub fn dropped(&self, reason: DropReason) -> u64 {
         self.counters.dropped[reason.index()]
+    }
+
+    /// What the through-water check concludes now.
+    pub fn water_finding(&self) -> Option<WaterFinding> {
+        self.water.finding()
     }
 
     /// Messages on `input` the middleware could not deliver so far.

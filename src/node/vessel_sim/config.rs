@@ -3,7 +3,8 @@
 //! file `msg_config/vessel_sim_node.yaml`, `describe_parameters` and
 //! `--help`, and the checks of the whole configuration.
 
-use adaptive_los_core::{AutopilotParams, VesselMode};
+use adaptive_los_core::vessel::hull::otter::otter;
+use adaptive_los_core::{AutopilotParams, HullAutopilotParams, HullParams, HullSim, VesselMode};
 
 use super::faults::{FaultConfig, StuckSensor, MAX_DELAY_S};
 use crate::param::{render_params_file, ParamError, ParamSpec, ParamTable, Range, Slot};
@@ -19,12 +20,22 @@ pub struct SimConfig {
     /// Publish `rosgraph_msgs/Clock` on `/clock` (always done when
     /// `time_scale` != 1, so other nodes can follow with `use_sim_time`).
     pub publish_clock: bool,
+    /// Also publish `nav/odometry` (nav_msgs/Odometry, REP 105: pose in
+    /// ENU `map`, twist over ground in FLU `base_link`), so the sim stands
+    /// in for a REP 105 vessel stack.
+    pub publish_odometry: bool,
     /// True current.
     pub current: CurrentSpec,
     /// Start pose: North, East (m), heading (deg), relative surge (m/s).
     pub start: [f64; 4],
-    /// `autopilot` (default) or `ideal`.
+    /// `autopilot` (default), `ideal` or `otter` (the 3-DOF hull).
     pub vessel_mode: String,
+    /// Hull file of the `otter` mode (as `msg_config/vessels/otter.yaml`);
+    /// empty: the built-in Otter. The shell reads it into `hull`.
+    pub vessel_file: String,
+    /// The hull read from `vessel_file` (not a parameter); `None`: the
+    /// built-in Otter.
+    pub hull: Option<HullParams>,
     /// Autopilot response.
     pub autopilot: AutopilotParams,
     /// Standard deviations of the sensor noise: position (m), heading (rad),
@@ -46,12 +57,15 @@ impl Default for SimConfig {
             rate_hz: 20.0,
             time_scale: 1.0,
             publish_clock: false,
+            publish_odometry: false,
             current: CurrentSpec {
                 speed_m_s: 1.0,
                 direction_deg: -40.0,
             },
             start: [-20.0, 10.0, 0.0, 5.0],
             vessel_mode: "autopilot".to_string(),
+            vessel_file: String::new(),
+            hull: None,
             autopilot: AutopilotParams::default(),
             noise_std: [0.0; 3],
             noise_seed: 1,
@@ -94,6 +108,15 @@ static SPECS: &[ParamSpec<SimConfig>] = &[
         read_only: false,
         section: None,
         slot: Slot::Bool(|c| &mut c.publish_clock),
+    },
+    Spec {
+        name: "publish_odometry",
+        unit: "",
+        description: "Also publish nav/odometry (REP 105: pose in ENU map, twist over ground in FLU base_link).",
+        range: Range::None,
+        read_only: true,
+        section: None,
+        slot: Slot::Bool(|c| &mut c.publish_odometry),
     },
     Spec::double(
         "wait_for_guidance_s",
@@ -153,13 +176,14 @@ static SPECS: &[ParamSpec<SimConfig>] = &[
     Spec {
         name: "vessel_mode",
         unit: "",
-        description:
-            "autopilot (lags the references) or ideal (psi = psi_d, ur = u_rd at once, Remark 1).",
+        description: "autopilot (lags the references), ideal (psi = psi_d, ur = u_rd at once, \
+            Remark 1) or otter (3-DOF hull with two propellers and its heading and surge \
+            autopilot: sways, vr != 0; the gains below are the autopilot mode's).",
         range: Range::None,
         read_only: false,
         section: None,
         slot: Slot::Choice {
-            choices: &["autopilot", "ideal"],
+            choices: &["autopilot", "ideal", "otter"],
             get: |c| c.vessel_mode.clone(),
             set: |c, s| {
                 c.vessel_mode = s.to_string();
@@ -168,6 +192,15 @@ static SPECS: &[ParamSpec<SimConfig>] = &[
         },
     }
     .first_of("Vessel and autopilot"),
+    Spec::new(
+        "vessel_file",
+        "",
+        "Hull file of vessel_mode otter (as msg_config/vessels/otter.yaml: mass, inertia, \
+         added mass, damping, thrusters); empty: the built-in Otter USV.",
+        Range::None,
+        Slot::Text(|c| &mut c.vessel_file),
+    )
+    .start_only(),
     Spec::double(
         "heading_natural_freq_rad_s",
         "rad/s",
@@ -361,10 +394,22 @@ impl SimConfig {
         match self.vessel_mode.as_str() {
             "autopilot" => Ok(VesselMode::Autopilot(self.autopilot)),
             "ideal" => Ok(VesselMode::Ideal),
+            "otter" => Ok(VesselMode::Hull(Box::new(self.hull_sim()?))),
             other => Err(ParamError::Invalid(format!(
-                "vessel_mode `{other}` must be `autopilot` or `ideal`"
+                "vessel_mode `{other}` must be `autopilot`, `ideal` or `otter`"
             ))),
         }
+    }
+
+    /// The hull of the `otter` mode (`hull`, or the built-in Otter) with
+    /// the default hull autopilot, at rest.
+    ///
+    /// # Errors
+    /// An invalid hull.
+    pub fn hull_sim(&self) -> Result<HullSim, ParamError> {
+        let hull = self.hull.clone().unwrap_or_else(otter);
+        HullSim::new(hull, HullAutopilotParams::default())
+            .map_err(|e| ParamError::Invalid(format!("hull: {e}")))
     }
 
     /// Whether `/clock` is published.

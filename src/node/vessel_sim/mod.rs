@@ -1,5 +1,6 @@
-//! Simulated-vessel node logic: the core's kinematic vessel in a constant
-//! current, driven by the latest references, with optional Gaussian sensor
+//! Simulated-vessel node logic: the core's vessel (kinematic, or the 3-DOF
+//! hull of `vessel_mode: otter`) in a constant current, driven by the
+//! latest references, with optional Gaussian sensor
 //! noise and injected sensor faults ([`faults`]). No DDS and no clock
 //! reads: the shell calls [`SimNode::tick`].
 
@@ -11,7 +12,7 @@ pub use config::SimConfig;
 pub use sample::SimOutput;
 
 use adaptive_los_core::angle::wrap_to_pi;
-use adaptive_los_core::{PointNed, VectorNed, Vessel, VesselState};
+use adaptive_los_core::{PointNed, VectorNed, Vessel, VesselMode, VesselState};
 use rand::rngs::StdRng;
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
@@ -83,8 +84,20 @@ impl SimNode {
     /// The reason the change is rejected; nothing changes then.
     pub fn set_params(&mut self, changes: &[(String, ParamValue)]) -> Result<(), ParamError> {
         let next = self.config.with_all(changes)?;
+        let hull_kept = next.vessel_mode == self.config.vessel_mode
+            && matches!(self.vessel.mode, VesselMode::Hull(_));
+        // The hull's thrusts and controller states carry over while it
+        // stays the mode (its file is start-only); the kinematic modes
+        // take their gains afresh.
+        if !hull_kept {
+            let mode = next.mode()?;
+            if matches!(self.vessel.mode, VesselMode::Hull(_)) {
+                // Only the hull has sway dynamics.
+                self.vessel.state.vr_m_s = 0.0;
+            }
+            self.vessel.mode = mode;
+        }
         self.vessel.current_ned_m_s = next.current.velocity_ned_m_s();
-        self.vessel.mode = next.mode()?;
         self.faults.set_config(next.faults);
         self.config = next;
         Ok(())
@@ -201,6 +214,67 @@ mod tests {
         }
         let std = (sum2 / n as f64).sqrt();
         assert!((std - 0.5).abs() < 0.02, "std = {std}");
+    }
+
+    fn otter() -> SimNode {
+        SimNode::new(SimConfig {
+            vessel_mode: "otter".into(),
+            current: CurrentSpec {
+                speed_m_s: 0.4,
+                direction_deg: 120.0,
+            },
+            start: [0.0, 0.0, 0.0, 1.0],
+            ..SimConfig::default()
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn otter_mode_sways_in_a_turn_and_keeps_its_hull_over_parameter_sets() {
+        let mut sim = otter();
+        sim.on_heading_ref(std::f64::consts::FRAC_PI_2);
+        sim.on_surge_ref(1.5);
+        let mut max_vr: f64 = 0.0;
+        let mut max_r: f64 = 0.0;
+        for i in 0..400 {
+            let s = sim.tick();
+            max_vr = max_vr.max(s.truth.vr_m_s.abs());
+            max_r = max_r.max(s.truth.yaw_rate_rad_s.abs());
+            if i == 100 {
+                // A run-time set of another parameter keeps the hull's
+                // thrusts and controller (no jump in the turn).
+                let before = sim.sample().truth;
+                sim.set_param("current_speed_m_s", &ParamValue::Double(0.4))
+                    .unwrap();
+                let after = sim.tick().truth;
+                assert!((after.yaw_rate_rad_s - before.yaw_rate_rad_s).abs() < 0.01);
+            }
+        }
+        let s = sim.sample();
+        assert!(max_vr > 0.05, "max |vr| = {max_vr}");
+        assert!(max_r > 0.1, "max |r| = {max_r}");
+        assert!((s.truth.heading_rad - std::f64::consts::FRAC_PI_2).abs() < 0.02);
+        assert!(
+            (s.truth.ur_m_s - 1.5).abs() < 0.05,
+            "ur = {}",
+            s.truth.ur_m_s
+        );
+        // Back to a kinematic mode: no sway left over.
+        sim.set_param("vessel_mode", &ParamValue::String("autopilot".into()))
+            .unwrap();
+        assert_eq!(sim.tick().truth.vr_m_s, 0.0);
+    }
+
+    #[test]
+    fn an_invalid_hull_is_refused() {
+        let mut hull = adaptive_los_core::vessel::hull::otter::otter();
+        hull.mass_kg = -1.0;
+        let config = SimConfig {
+            vessel_mode: "otter".into(),
+            hull: Some(hull),
+            ..SimConfig::default()
+        };
+        assert!(SimNode::new(config).is_err());
     }
 
     #[test]

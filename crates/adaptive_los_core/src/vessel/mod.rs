@@ -1,11 +1,14 @@
 //! Kinematic vessel of eqs. (1)-(3) of docs/EQUATIONS.md in a constant NED
 //! current, for tests and the simulators. Two ways of following the
-//! references: `Ideal` (Remark 1, perfect tracking) and `Autopilot`
-//! (first/second-order lags with limits, [`autopilot`]).
+//! references: `Ideal` (Remark 1, perfect tracking), `Autopilot`
+//! (first/second-order lags with limits, [`autopilot`]) and `Hull` (a
+//! 3-DOF hull with thrusters and its own autopilot, [`hull`]).
 
 pub mod autopilot;
+pub mod hull;
 
 pub use autopilot::AutopilotParams;
+pub use hull::{HullAutopilotParams, HullError, HullParams, HullSim};
 
 use crate::angle::wrap_to_pi;
 use crate::frames::{PointNed, VectorNed};
@@ -22,7 +25,8 @@ pub struct VesselState {
     pub yaw_rate_rad_s: f64,
     /// Relative surge speed ur, m/s.
     pub ur_m_s: f64,
-    /// Relative sway speed vr, m/s (zero in both modes: no sway dynamics).
+    /// Relative sway speed vr, m/s (zero in the ideal and autopilot modes:
+    /// only the hull has sway dynamics).
     pub vr_m_s: f64,
 }
 
@@ -48,12 +52,15 @@ impl VesselState {
 }
 
 /// How the vessel follows the references.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum VesselMode {
     /// Remark 1: psi = psi_d, ur = u_rd, vr = 0 at every instant.
     Ideal,
     /// Heading and surge follow the references through [`AutopilotParams`].
     Autopilot(AutopilotParams),
+    /// A 3-DOF hull and its autopilot; boxed, as it carries its model and
+    /// thrust and controller states.
+    Hull(Box<HullSim>),
 }
 
 /// The vessel: state, the constant current it sits in, and its mode.
@@ -70,7 +77,7 @@ pub struct Vessel {
 impl Vessel {
     /// Moves the vessel over `dt_s` with the references held constant.
     pub fn advance(&mut self, psi_d_rad: f64, u_rd_m_s: f64, dt_s: f64) {
-        match self.mode {
+        match &mut self.mode {
             VesselMode::Ideal => {
                 let s = &mut self.state;
                 s.heading_rad = wrap_to_pi(psi_d_rad);
@@ -83,7 +90,14 @@ impl Vessel {
             VesselMode::Autopilot(ap) => autopilot::advance(
                 &mut self.state,
                 self.current_ned_m_s,
-                &ap,
+                ap,
+                psi_d_rad,
+                u_rd_m_s,
+                dt_s,
+            ),
+            VesselMode::Hull(sim) => sim.advance(
+                &mut self.state,
+                self.current_ned_m_s,
                 psi_d_rad,
                 u_rd_m_s,
                 dt_s,

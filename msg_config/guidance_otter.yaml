@@ -1,0 +1,108 @@
+# Parameters of guidance_node (node `los_guidance`) for the Otter USV (2 m,
+# msg_config/vessels/otter.yaml): the route and the gains of
+# msg_config/scenarios/otter.yaml (a test keeps them equal), so the node over
+# DDS flies what `adaptive_los simulate --scenario msg_config/scenarios/otter.yaml`
+# flies offline. Same keys as guidance_node.yaml; only the values differ.
+# Units in brackets and in the names; frames: local NED (x North, y East).
+#
+#   guidance_node --ros-args --params-file msg_config/guidance_otter.yaml
+#   vessel_sim_node --ros-args -p vessel_mode:=otter -p current_speed_m_s:=0.4 \
+#     -p current_direction_deg:=120.0 -p start_north_m:=-5.0 -p start_east_m:=-5.0 \
+#     -p start_surge_m_s:=1.0
+/**/los_guidance:
+  ros__parameters:
+
+    # --- Law and path ---
+    # Guidance law: adaptive (the paper's) or a comparison law with its default
+    # gains. (one of: adaptive, los, ilos, alos)
+    law: adaptive
+    # Path as a flat [n0, e0, n1, e1, ...] list in local NED, at least 2 distinct
+    # points. [m]
+    waypoints: [0.0, 0.0, 60.0, 0.0, 60.0, 60.0, 0.0, 60.0, 0.0, 120.0]
+    # Geodetic path [lat0, lon0, lat1, lon1, ...] (WGS84); when not empty it
+    # replaces waypoints, converted about the datum (the first point if no datum
+    # is set). [deg]
+    # waypoints_geo: []   (empty by default)
+    # Latitude of the local NED origin (WGS84); 0 with datum_longitude_deg 0 means
+    # no datum. [deg] range [-90, 90]
+    datum_latitude_deg: 0.0
+    # Longitude of the local NED origin (WGS84). [deg] range [-180, 180]
+    datum_longitude_deg: 0.0
+
+    # --- Guidance law, eqs. (15)-(45) ---
+    # Lookahead distance Delta, eq. (15). [m] range [0.1, 1e4]
+    lookahead_m: 8.0
+    # Speed Ut of the virtual particle, eqs. (6)-(7). [m/s] range [0.01, 50]
+    virtual_speed_m_s: 1.5
+    # Along-track error gain kx, eq. (37). [1/s] range [1e-3, 100]
+    kx: 0.3
+    # Cross-track observer injection gain k1, eq. (17). [1/s] range [0, 1e3]
+    k1: 2.0
+    # Cross-track adaptation gain k2, eq. (18). [1/s^2] range [1e-6, 1e6]
+    k2: 0.2
+    # Along-track observer injection gain k3, eq. (39); (41) needs kx + k3 > 0.
+    # [1/s] range [-100, 1e3]
+    k3: 2.0
+    # Along-track adaptation gain k4, eq. (40); (41) needs k4 > 0. [1/s^2]
+    # range [1e-6, 1e6]
+    k4: 0.2
+    # Projection bound M_theta on |theta_y_hat|, eq. (18); keep it below the
+    # vessel speed. [m/s] range [1e-3, 50]
+    theta_y_bound_m_s: 1.0
+    # Saturation v_max of eq. (27): |alpha_y| <= alpha_sat Delta.
+    # range [1e-3, 100]
+    alpha_sat: 1.0
+    # Bound on |s| = |theta_y_hat / Ur| in eq. (26), so its root stays real.
+    # range [0.01, 0.999]
+    s_max: 0.99
+    # sigma of eq. (28), added to Ur below it so eq. (26) stays finite. [m/s]
+    # range [1e-6, 1]
+    epsilon_m_s: 0.001
+    # Lower limit of the surge reference u_rd, eq. (37) (the vessel's speed
+    # range). [m/s] range [0, 100]
+    u_rd_min_m_s: 0.3
+    # Upper limit of u_rd; while a limit binds, theta_x_hat is frozen
+    # (anti-windup). [m/s] range [0.01, 100]
+    u_rd_max_m_s: 2.8
+
+    # --- Input checks and timing ---
+    # Faster ur or vr readings are dropped as sensor faults. [m/s]
+    # range [0.1, 100]
+    max_relative_speed_m_s: 30.0
+    # Positions (and waypoints) farther than this from the NED origin are faults.
+    # [m] range [1, 1e8]
+    max_position_m: 1000000.0
+    # Longest dt the observers integrate over. [s] range [1e-3, 60]
+    max_step_s: 5.0
+    # A longer gap between steps re-initialises the observers (current kept); also
+    # the stamp-glitch threshold; <= max_step_s. [s] range [1e-3, 60]
+    reset_after_s: 5.0
+    # Older heading, velocity or position stop the references; a stamp this far
+    # back means the source restarted. [s] range [1e-3, 3600]
+    input_timeout_s: 1.0
+
+    # --- Lifecycle ---
+    # Configure and activate at start; false: wait unconfigured for lifecycle
+    # change_state. (start-up only)
+    autostart: true
+
+    # --- Inputs, frames and outputs (REP 103/105) ---
+    # Position and heading from: split (nav/position + nav/heading), odometry
+    # (nav/odometry pose; its twist is over ground, unused) or navsatfix (nav/fix
+    # about the datum + nav/imu heading). (one of: split, odometry, navsatfix)
+    # (start-up only)
+    pose_input: split
+    # World frame of inputs whose frame_id is empty (a named frame is NED if it is
+    # ned or ends in _ned, else ENU). (one of: ned, enu)
+    default_world_frame: ned
+    # Body frame of twists whose frame_id is empty (a named frame is FRD if it
+    # ends in _frd, else FLU). (one of: frd, flu)
+    default_body_frame: frd
+    # Frame of heading_ref, current direction and vectors: ned (heading clockwise
+    # from North) or enu (REP 103 yaw, counter-clockwise from East).
+    # (one of: ned, enu)
+    output_frame: ned
+
+    # --- ROS ---
+    # Node time from /clock (rosgraph_msgs/Clock) instead of the wall clock.
+    use_sim_time: false
