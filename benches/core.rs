@@ -10,6 +10,9 @@
 //! * `scenario/<mode>`: the whole 250 s Section VI scenario at dt = 0.01 s
 //!   (`sim::run_with`) with the `ideal` vessel (Remark 1, algebraic loop
 //!   solved every step) and the `autopilot` vessel.
+//! * `hull/advance_0.05s`: one 0.05 s guidance interval of the Otter's
+//!   3-DOF hull and autopilot (5 RK4 sub-steps), on the references of its
+//!   own closed loop; `hull/otter_route_300s`: the whole Otter scenario.
 //!
 //! ```text
 //! cargo bench --bench core                 # everything
@@ -24,8 +27,8 @@ mod common;
 use std::hint::black_box;
 use std::time::Duration;
 
-use adaptive_los::sim::{run_with, Scenario, VesselKind};
-use adaptive_los_core::{AnyLaw, GuidanceLaw, LawKind, Measurement};
+use adaptive_los::sim::{run, run_with, Sample, Scenario, VesselKind, OTTER_SCENARIO_YAML};
+use adaptive_los_core::{AnyLaw, GuidanceLaw, HullSim, LawKind, Measurement, VesselState};
 use criterion::{criterion_group, criterion_main, Criterion};
 
 /// Section VI with `kind` and `vessel`.
@@ -116,5 +119,57 @@ fn bench_scenario(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_step, bench_preview, bench_scenario);
+/// The 3-DOF hull (issue 12): one guidance interval of the Otter and its
+/// autopilot (`HullSim::advance` over dt = 0.05 s: five RK4 sub-steps of
+/// 0.01 s on the 20-element stacked state), replaying the references the
+/// paper's law gave it on the Otter route; and that whole 300 s route.
+fn bench_hull(c: &mut Criterion) {
+    let mut g = c.benchmark_group("hull");
+    g.measurement_time(Duration::from_secs(5));
+    let otter = Scenario::from_yaml(OTTER_SCENARIO_YAML).expect("otter scenario");
+    let mut state: Option<(Vec<Sample>, HullSim, usize, VesselState)> = None;
+    g.bench_function("advance_0.05s", |b| {
+        let (samples, hull, i, st) = state.get_or_insert_with(|| {
+            let samples = run(&otter).expect("otter run");
+            let st = samples[0].vessel;
+            (samples, otter.hull_sim().expect("hull"), 0, st)
+        });
+        let current = otter.current.velocity_ned_m_s();
+        b.iter(|| {
+            if *i == samples.len() {
+                *i = 0;
+                hull.reset();
+                *st = samples[0].vessel;
+            }
+            let out = &samples[*i].out;
+            *i += 1;
+            hull.advance(
+                black_box(st),
+                current,
+                black_box(out.psi_d_rad),
+                black_box(out.u_rd_m_s),
+                otter.dt_s,
+            );
+            black_box(st.ur_m_s)
+        })
+    });
+    g.sample_size(30);
+    g.measurement_time(Duration::from_secs(10));
+    g.bench_function("otter_route_300s", |b| {
+        b.iter(|| {
+            let mut last = 0.0;
+            run_with(black_box(&otter), |s| last = s.out.u_rd_m_s).expect("run");
+            black_box(last)
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(
+    benches,
+    bench_step,
+    bench_preview,
+    bench_scenario,
+    bench_hull
+);
 criterion_main!(benches);

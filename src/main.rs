@@ -3,14 +3,15 @@
 use std::path::PathBuf;
 
 use adaptive_los::adaptive_los_core::{HullParams, LawKind};
-use adaptive_los::analysis::compare;
 use adaptive_los::analysis::montecarlo::{self, McConfig, McRanges};
+use adaptive_los::analysis::{compare, sideslip};
 use adaptive_los::node::guidance::GuidanceConfig;
 use adaptive_los::node::vessel_sim::SimConfig;
-use adaptive_los::report::plot::{self, FigureRecorder};
-use adaptive_los::report::tables::markdown_table;
+use adaptive_los::report::plot::{self, FigureRecorder, HullRecorder};
+use adaptive_los::report::tables::{markdown_table, sideslip_markdown_table};
 use adaptive_los::report::{
-    write_comparison, write_mc_runs, write_mc_summary, write_summary, TrajectoryWriter,
+    write_comparison, write_mc_runs, write_mc_summary, write_sideslip, write_summary,
+    TrajectoryWriter,
 };
 use adaptive_los::shell::demo::{final_table, run_demo, DemoOptions, DemoVessel};
 use adaptive_los::shell::{cli, exit_with, guidance_main, sim_main, NodeError};
@@ -88,7 +89,8 @@ enum Command {
         /// Guidance law (default: the scenario's, normally `adaptive`).
         #[arg(long, value_parser = law_parser())]
         law: Option<LawKind>,
-        /// Output folder for trajectory.csv, summary.json, figures.png and figures.svg.
+        /// Output folder for trajectory.csv, summary.json, figures.png and
+        /// figures.svg (and hull.png with a hull: sway, thrust, estimates).
         #[arg(long)]
         out: PathBuf,
     },
@@ -97,6 +99,17 @@ enum Command {
         #[command(flatten)]
         scenario: ScenarioArgs,
         /// Output folder for comparison.csv and comparison.png.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// The sideslip term of eq. (15) on trial: the paper's law against the
+    /// same law with beta_r dropped from the heading reference, on one
+    /// scenario (default: the Otter route, msg_config/scenarios/otter.yaml;
+    /// only a hull sways). Prints the table of cross-track error in turns.
+    Sideslip {
+        #[command(flatten)]
+        scenario: ScenarioArgs,
+        /// Output folder for sideslip.csv and sideslip.png.
         #[arg(long)]
         out: PathBuf,
     },
@@ -228,7 +241,20 @@ impl ScenarioArgs {
     /// options set none (so no vessel mode is commanded astern or at tens
     /// of m/s).
     fn build_with_node_surge_limits(&self) -> Result<Scenario> {
-        let mut s = self.build()?;
+        self.with_node_surge_limits(self.build()?)
+    }
+
+    /// As [`ScenarioArgs::build_with_node_surge_limits`], with the scenario
+    /// file `default_yaml` when `--scenario` is not given.
+    fn build_with_node_surge_limits_from(&self, default_yaml: &str) -> Result<Scenario> {
+        let base = match &self.scenario {
+            Some(_) => None,
+            None => Some(Scenario::from_yaml(default_yaml).context("built-in scenario")?),
+        };
+        self.with_node_surge_limits(self.build_on(base)?)
+    }
+
+    fn with_node_surge_limits(&self, mut s: Scenario) -> Result<Scenario> {
         let g = &mut s.guidance;
         if !self.no_surge_limits && g.u_rd_min_m_s.is_none() && g.u_rd_max_m_s.is_none() {
             let node = GuidanceConfig::default().law;
@@ -240,14 +266,21 @@ impl ScenarioArgs {
     }
 
     fn build(&self) -> Result<Scenario> {
-        let mut s = match &self.scenario {
-            Some(path) => {
+        self.build_on(None)
+    }
+
+    /// The scenario: `--scenario`, else `base`, else Section VI; with the
+    /// options applied.
+    fn build_on(&self, base: Option<Scenario>) -> Result<Scenario> {
+        let mut s = match (&self.scenario, base) {
+            (Some(path), _) => {
                 let text = std::fs::read_to_string(path)
                     .with_context(|| format!("cannot read scenario {}", path.display()))?;
                 Scenario::from_yaml(&text)
                     .with_context(|| format!("scenario {}", path.display()))?
             }
-            None => Scenario::section_vi(),
+            (None, Some(base)) => base,
+            (None, None) => Scenario::section_vi(),
         };
         if let Some(v) = self.current_speed {
             s.current.speed_m_s = v;
@@ -323,10 +356,20 @@ fn simulate(args: &ScenarioArgs, law: Option<LawKind>, out: &std::path::Path) ->
     let mut csv = TrajectoryWriter::create(&out.join("trajectory.csv"))?;
     let mut summary = SummaryBuilder::new(&scenario);
     let mut figures = FigureRecorder::new(&scenario);
+    let mut hull = match scenario.vessel {
+        VesselKind::Otter => Some(HullRecorder::new(
+            &scenario,
+            scenario.hull_sim()?.model().params().thrusters.len(),
+        )),
+        VesselKind::Ideal | VesselKind::Autopilot => None,
+    };
     let mut write_err = None;
     sim::run_with(&scenario, |s| {
         summary.push(s);
         figures.push(s);
+        if let Some(h) = &mut hull {
+            h.push(s);
+        }
         if write_err.is_none() {
             write_err = csv.write(s).err();
         }
@@ -349,6 +392,21 @@ fn simulate(args: &ScenarioArgs, law: Option<LawKind>, out: &std::path::Path) ->
         &title,
         &plot::figure_notes(&scenario, &summary),
     )?;
+    if let Some(h) = hull {
+        let name = if scenario.name.is_empty() {
+            "hull"
+        } else {
+            &scenario.name
+        };
+        plot::write_hull_png(
+            &out.join("hull.png"),
+            &h.finish(),
+            &format!(
+                "{name}: {} on the 3-DOF hull, Uc = {} m/s toward {}°",
+                scenario.law, scenario.current.speed_m_s, scenario.current.direction_deg
+            ),
+        )?;
+    }
     let f = &summary.final_values;
     let current = match (f.current_speed_hat, f.current_direction_hat_deg) {
         (Some(speed), Some(dir)) => {
@@ -380,6 +438,25 @@ fn compare_laws(args: &ScenarioArgs, out: &std::path::Path) -> Result<()> {
         ),
     )?;
     print!("{}", markdown_table(&stats));
+    println!("wrote {}", out.display());
+    Ok(())
+}
+
+fn sideslip_ablation(args: &ScenarioArgs, out: &std::path::Path) -> Result<()> {
+    let scenario = args.build_with_node_surge_limits_from(sim::OTTER_SCENARIO_YAML)?;
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let runs = sideslip::ablation(&scenario)?;
+    write_sideslip(&out.join("sideslip.csv"), &runs)?;
+    plot::write_sideslip_png(
+        &out.join("sideslip.png"),
+        &runs,
+        &scenario,
+        &format!(
+            "eq. (15) with and without beta_r on `{}`: Uc = {} m/s toward {}°",
+            scenario.name, scenario.current.speed_m_s, scenario.current.direction_deg
+        ),
+    )?;
+    print!("{}", sideslip_markdown_table(&runs));
     println!("wrote {}", out.display());
     Ok(())
 }
@@ -519,6 +596,7 @@ fn main() -> Result<()> {
         }
         Command::Simulate { scenario, law, out } => simulate(scenario, *law, out),
         Command::Compare { scenario, out } => compare_laws(scenario, out),
+        Command::Sideslip { scenario, out } => sideslip_ablation(scenario, out),
         Command::Montecarlo {
             scenario,
             law,

@@ -107,3 +107,53 @@ fn a_bad_vessel_file_is_one_line_and_exit_2() {
     assert!(!dir.join("out").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The 45 deg zigzag of the README's sideslip study, N,E metres.
+const ZIGZAG_45: [[f64; 2]; 6] = [
+    [0.0, 0.0],
+    [60.0, 0.0],
+    [102.0, 42.0],
+    [144.0, 0.0],
+    [186.0, 42.0],
+    [246.0, 42.0],
+];
+
+/// Does the sideslip term of eq. (15) earn its place? The hull sways in
+/// every turn (|vr| near 0.5 m/s, |beta_r| above 12 deg). In 45 deg turns,
+/// which the hull can follow, dropping beta_r costs cross-track error; in
+/// the Otter route's 90 deg turns the hull's yaw-rate limit dominates and
+/// the two are within a few per cent (the README's table).
+#[test]
+fn dropping_beta_r_from_eq_15_costs_cross_track_error_in_turns() {
+    use adaptive_los::analysis::sideslip::ablation;
+    use adaptive_los::report::tables::sideslip_markdown_table as markdown_table;
+    let otter = Scenario::from_yaml(OTTER_SCENARIO_YAML).expect("scenario");
+    let zigzag = Scenario {
+        waypoints_ned: ZIGZAG_45.to_vec(),
+        ..otter.clone()
+    };
+    for (name, scenario) in [("otter route", &otter), ("45 deg zigzag", &zigzag)] {
+        let runs = ablation(scenario).expect("ablation");
+        println!("{name}\n{}", markdown_table(&runs));
+        let [paper, without] = [&runs[0].stats, &runs[1].stats];
+        // The hull sways in the turns, both ways.
+        assert!(paper.max_vr_m_s > 0.4 && without.max_vr_m_s > 0.4);
+        assert!(paper.max_beta_r_deg > 12.0, "{paper:?}");
+        // Both track by the end (the straight last leg has no sway), and
+        // the paper's law has learned the current.
+        assert!(
+            paper.final_xe_m < 0.01 && paper.final_ye_m < 0.01,
+            "{paper:?}"
+        );
+        assert!(without.final_ye_m < 0.01, "{without:?}");
+        assert!(paper.current_speed_error_m_s < 0.01 * scenario.current.speed_m_s);
+        assert!(paper.current_direction_error_deg.abs() < 1.0);
+        let rms_ratio = without.rms_ye_in_turns_m / paper.rms_ye_in_turns_m;
+        if std::ptr::eq(scenario, &zigzag) {
+            assert!(rms_ratio > 1.2, "{paper:?}\n{without:?}");
+            assert!(without.max_ye_in_turns_m > 1.1 * paper.max_ye_in_turns_m);
+        } else {
+            assert!((rms_ratio - 1.0).abs() < 0.05, "{paper:?}\n{without:?}");
+        }
+    }
+}

@@ -1,6 +1,7 @@
-//! The files of `simulate`, `compare` and `montecarlo`: valid PNG / SVG of
-//! the documented size, CSV columns as documented, and the Monte Carlo
-//! study's determinism and its convergence where the theory guarantees it.
+//! The files of `simulate`, `compare`, `sideslip` and `montecarlo`: valid
+//! PNG / SVG of the documented size, CSV columns as documented, and the
+//! Monte Carlo study's determinism and its convergence where the theory
+//! guarantees it (kinematic vessel and Otter hull).
 
 use std::path::Path;
 
@@ -367,4 +368,88 @@ fn simulate_limits_the_surge_reference_by_default() {
     let unlimited = run(&["--no-surge-limits"], "unlimited");
     assert!(!unlimited.status.success());
     assert!(String::from_utf8_lossy(&unlimited.stderr).contains("ur_m_s"));
+}
+
+/// Monte Carlo with the Otter hull in the loop: with Uc <= 0.4 Ut (below
+/// M_theta = 1 m/s, so the theory holds on every leg), any start within
+/// 30 m and any heading, every run converges with a right current.
+#[test]
+fn monte_carlo_on_the_otter_hull_converges_where_the_theory_holds() {
+    let mut base = Scenario::from_yaml(sim::OTTER_SCENARIO_YAML).unwrap();
+    montecarlo::default_surge_limits(&mut base);
+    let cfg = McConfig {
+        runs: 8,
+        seed: 12,
+        base,
+        ranges: McRanges {
+            min_current_fraction: 0.0,
+            max_current_fraction: 0.4,
+            max_offset_m: 30.0,
+            max_heading_error_deg: 180.0,
+            hold_s: 25.0,
+        },
+    };
+    let runs = montecarlo::run_all(&cfg, &|| {}).unwrap();
+    for r in &runs {
+        assert!(
+            r.outcome.converged,
+            "run {}: {:?} {:?}",
+            r.index, r.input, r.outcome
+        );
+        assert!(
+            r.outcome.current_velocity_error_m_s.unwrap() < 0.01,
+            "{r:?}"
+        );
+    }
+    assert_eq!(montecarlo::summarize(&cfg, &runs).converged, 8);
+}
+
+/// `simulate` with a hull adds hull.png; `sideslip` writes its table and
+/// figure, paper first.
+#[test]
+fn hull_and_sideslip_commands_write_their_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let exe = env!("CARGO_BIN_EXE_adaptive_los");
+    let out = dir.path().join("otter");
+    let ok = std::process::Command::new(exe)
+        .args([
+            "simulate",
+            "--vessel",
+            "otter",
+            "--duration",
+            "30",
+            "--dt",
+            "0.05",
+        ])
+        .args(["--waypoints", "0,0;60,0;60,60", "--virtual-speed", "1.5"])
+        .args(["--lookahead", "8", "--current-speed", "0.3", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+    assert_png(&out.join("hull.png"), adaptive_los::report::plot::HULL_SIZE);
+    let out = dir.path().join("sideslip");
+    let ok = std::process::Command::new(exe)
+        .args(["sideslip", "--duration", "60", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+    assert!(String::from_utf8_lossy(&ok.stdout).contains("| beta_r dropped |"));
+    let (header, rows) = read_csv(&out.join("sideslip.csv"));
+    assert_eq!(header, adaptive_los::report::tables::SIDESLIP_HEADER);
+    assert_eq!(rows.len(), 2);
+    assert_eq!(
+        (rows[0][0].as_str(), rows[1][0].as_str()),
+        ("paper", "without_beta_r")
+    );
+    assert_png(&out.join("sideslip.png"), COMPARISON_SIZE);
 }

@@ -7,9 +7,12 @@ use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
-use super::tables::{csv_row, csv_rows, COMPARISON_HEADER, RUNS_HEADER};
+use super::tables::{
+    csv_row, csv_rows, sideslip_row, COMPARISON_HEADER, RUNS_HEADER, SIDESLIP_HEADER,
+};
 use crate::analysis::compare::LawStats;
 use crate::analysis::montecarlo::{McRun, McSummary};
+use crate::analysis::sideslip::SideslipRun;
 use crate::sim::{Sample, Summary};
 
 /// Header of `trajectory.csv`; scripts depend on these names. SI units,
@@ -138,6 +141,20 @@ pub fn write_comparison(path: &Path, stats: &[LawStats]) -> Result<(), OutputErr
     text.push('\n');
     for row in csv_rows(stats) {
         text.push_str(&row.join(","));
+        text.push('\n');
+    }
+    std::fs::write(path, text).map_err(io_err(path))
+}
+
+/// Writes `sideslip.csv` ([`SIDESLIP_HEADER`], the paper's law first).
+///
+/// # Errors
+/// The file cannot be written.
+pub fn write_sideslip(path: &Path, runs: &[SideslipRun]) -> Result<(), OutputError> {
+    let mut text = String::from(SIDESLIP_HEADER);
+    text.push('\n');
+    for r in runs {
+        text.push_str(&sideslip_row(&r.stats).join(","));
         text.push('\n');
     }
     std::fs::write(path, text).map_err(io_err(path))

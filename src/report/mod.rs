@@ -8,6 +8,6 @@ pub mod plot;
 pub mod tables;
 
 pub use files::{
-    write_comparison, write_mc_runs, write_mc_summary, write_summary, OutputError,
+    write_comparison, write_mc_runs, write_mc_summary, write_sideslip, write_summary, OutputError,
     TrajectoryWriter, TRAJECTORY_HEADER,
 };

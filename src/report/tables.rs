@@ -6,6 +6,7 @@ use std::fmt::Write as _;
 
 use crate::analysis::compare::LawStats;
 use crate::analysis::montecarlo::McRun;
+use crate::analysis::sideslip::{SideslipRun, SideslipStats, Variant};
 
 /// Header of `comparison.csv`. `final_xe`, `final_ye` are signed, metres;
 /// `rms_ye` metres; `time_ye_0p1m` seconds (empty if |ye| < 0.1 m never
@@ -110,4 +111,51 @@ pub fn csv_row(r: &McRun) -> Vec<String> {
             .map_or_else(String::new, |f| f.name().to_string()),
         o.error.clone().unwrap_or_default(),
     ]
+}
+
+/// Header of `sideslip.csv` (the sideslip ablation, one row per law).
+pub const SIDESLIP_HEADER: &str = "eq15,max_abs_ye_in_turns_m,rms_ye_in_turns_m,max_abs_vr_m_s,max_abs_beta_r_deg,final_abs_xe_m,final_abs_ye_m,current_speed_error_m_s,current_direction_error_deg";
+
+/// One row of `sideslip.csv`: `paper` or `without_beta_r`, then the
+/// numbers of [`SideslipStats`] in full precision.
+pub fn sideslip_row(s: &SideslipStats) -> [String; 9] {
+    let name = match s.variant {
+        Variant::Paper => "paper",
+        Variant::WithoutBetaR => "without_beta_r",
+    };
+    [
+        name.to_string(),
+        s.max_ye_in_turns_m.to_string(),
+        s.rms_ye_in_turns_m.to_string(),
+        s.max_vr_m_s.to_string(),
+        s.max_beta_r_deg.to_string(),
+        s.final_xe_m.to_string(),
+        s.final_ye_m.to_string(),
+        s.current_speed_error_m_s.to_string(),
+        s.current_direction_error_deg.to_string(),
+    ]
+}
+
+/// The sideslip ablation side by side, Markdown (`adaptive_los sideslip`).
+pub fn sideslip_markdown_table(runs: &[SideslipRun]) -> String {
+    let mut t = String::from(
+        "| eq. (15) | max \\|ye\\| in turns (m) | RMS ye in turns (m) | max \\|vr\\| (m/s) | max \\|beta_r\\| (deg) | final \\|xe\\|, \\|ye\\| (m) | Uc error (m/s), beta_c error (deg) |\n\
+         |---|---|---|---|---|---|---|\n",
+    );
+    for r in runs {
+        let s = &r.stats;
+        t.push_str(&format!(
+            "| {} | {:.3} | {:.3} | {:.3} | {:.1} | {:.1e}, {:.1e} | {:.1e}, {:.2} |\n",
+            s.variant.label(),
+            s.max_ye_in_turns_m,
+            s.rms_ye_in_turns_m,
+            s.max_vr_m_s,
+            s.max_beta_r_deg,
+            s.final_xe_m,
+            s.final_ye_m,
+            s.current_speed_error_m_s,
+            s.current_direction_error_deg
+        ));
+    }
+    t
 }

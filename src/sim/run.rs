@@ -1,6 +1,7 @@
 //! The closed loop of one scenario: law and vessel, step after step.
 
 use adaptive_los_core::interface::{GuidanceLaw, IdealSurgeLoop};
+use adaptive_los_core::vessel::hull::MAX_THRUSTERS;
 use adaptive_los_core::{AnyOutput, LawDetail, VesselMode, VesselState};
 
 use super::{Scenario, SimError};
@@ -14,6 +15,9 @@ pub struct Sample {
     pub vessel: VesselState,
     /// Guidance output at `t_s`.
     pub out: AnyOutput,
+    /// Delivered thrust of each thruster at `t_s`, N (a hull only; the
+    /// hull's thrusters first, then zeros).
+    pub thrust_n: Option<[f64; MAX_THRUSTERS]>,
 }
 
 /// Runs a scenario with its law (`scenario.law`) and calls `on_sample` at
@@ -67,6 +71,7 @@ where
             t_s: k as f64 * dt,
             vessel: vessel.state,
             out,
+            thrust_n: vessel.thrust_n(),
         });
         if k < steps {
             vessel.advance(out.psi_d_rad, out.u_rd_m_s, dt);

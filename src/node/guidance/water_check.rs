@@ -238,9 +238,15 @@ impl WaterCheck {
         let water_only_m_s = (ground - mean(a.water_m, b.water_m)).norm();
         let mirrored_m_s = (ground - mean(a.mirrored_m, b.mirrored_m)).norm();
         let sway_m_s = (b.sway_m - a.sway_m) / span_s;
-        if ![ground.norm(), residual_m_s, water_only_m_s, mirrored_m_s, sway_m_s]
-            .iter()
-            .all(|x| x.is_finite())
+        if ![
+            ground.norm(),
+            residual_m_s,
+            water_only_m_s,
+            mirrored_m_s,
+            sway_m_s,
+        ]
+        .iter()
+        .all(|x| x.is_finite())
         {
             self.reset();
             return;
@@ -327,7 +333,13 @@ mod tests {
         // Positions of opposite sign near f64::MAX: their difference is inf.
         for (k, x) in [f64::MAX, -f64::MAX, f64::MAX].into_iter().enumerate() {
             let t = 61.0 + 31.0 * k as f64;
-            c.on_step(t, PointNed::new(x, 0.0), 0.0, (1e300, 1e300), VectorNed::zeros());
+            c.on_step(
+                t,
+                PointNed::new(x, 0.0),
+                0.0,
+                (1e300, 1e300),
+                VectorNed::zeros(),
+            );
             assert!(c.stats().is_none_or(|s| s.residual_m_s.is_finite()));
         }
         assert_eq!(c.finding(), None);

@@ -1,6 +1,8 @@
 //! Figures of the simulator, written with `plotters`: the paper-style page
 //! of one run (`figures.png` / `figures.svg`), the side-by-side comparison of
-//! the laws (`comparison.png`) and the Monte Carlo outcome map (`map.png`).
+//! the laws (`comparison.png`), the Monte Carlo outcome map (`map.png`),
+//! and for a hull its sway and thrust (`hull.png`) and the sideslip
+//! ablation (`sideslip.png`).
 //!
 //! Part of the report layer, outside the pure core. Text in the
 //! PNG files is rendered with DejaVu Sans, embedded in the binary through
@@ -10,6 +12,7 @@
 
 mod comparison;
 mod figures;
+mod hull;
 mod map;
 mod style;
 
@@ -21,6 +24,7 @@ use thiserror::Error;
 
 pub use comparison::write_comparison_png;
 pub use figures::{figure_notes, write_figures, FigureData, FigureRecorder};
+pub use hull::{write_hull_png, write_sideslip_png, HullData, HullRecorder, HULL_SIZE};
 pub use map::write_map_png;
 
 /// Pixel size of `figures.png` / `figures.svg` (width, height).

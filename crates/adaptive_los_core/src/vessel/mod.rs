@@ -75,6 +75,19 @@ pub struct Vessel {
 }
 
 impl Vessel {
+    /// Delivered thrust of each thruster, N, padded with zeros; `None`
+    /// for the kinematic modes, which have no thrusters.
+    pub fn thrust_n(&self) -> Option<[f64; hull::MAX_THRUSTERS]> {
+        match &self.mode {
+            VesselMode::Hull(sim) => {
+                let mut t = [0.0; hull::MAX_THRUSTERS];
+                t[..sim.thrust_n().len()].copy_from_slice(sim.thrust_n());
+                Some(t)
+            }
+            VesselMode::Ideal | VesselMode::Autopilot(_) => None,
+        }
+    }
+
     /// Moves the vessel over `dt_s` with the references held constant.
     pub fn advance(&mut self, psi_d_rad: f64, u_rd_m_s: f64, dt_s: f64) {
         match &mut self.mode {
