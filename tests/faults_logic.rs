@@ -213,7 +213,19 @@ fn a_stamp_far_back_means_the_source_restarted_and_guidance_restarts() {
     let (mut node, t) = warmed_up();
     assert!(node.last_output().unwrap().time_s > 9.0);
     let _ = node.take_events();
-    // The sim restarted: time back to 0 (more than input_timeout_s back).
+    // The sim restarted: time back to 0 (more than input_timeout_s back),
+    // and on from there. The first two are held; the third confirms.
+    for k in 0..2 {
+        let r = feed(
+            &mut node,
+            -2.0 * DT + k as f64 * DT,
+            PointNed::new(-20.0, 10.0),
+        );
+        assert!(
+            matches!(&r, Err(NoStep::Rejected(d)) if d.reason == DropReason::StampBackwards),
+            "{r:?}"
+        );
+    }
     let out = feed(&mut node, 0.0, PointNed::new(-20.0, 10.0)).unwrap();
     assert_eq!(
         out.time_s, 0.0,
@@ -233,11 +245,45 @@ fn a_stamp_far_back_means_the_source_restarted_and_guidance_restarts() {
     assert!(r.message.contains("source restarted"), "{}", r.message);
     assert_eq!(
         value(&r, "rejected_messages"),
-        "0",
-        "a restart is not a drop"
+        "2",
+        "the two held positions"
     );
     // And it steps on from there.
     feed(&mut node, DT, PointNed::new(-19.8, 10.0)).unwrap();
+}
+
+/// One bad stamp among good ones, ahead (+3 s, +4.9 s, nanosec = 2^32 - 1,
+/// i.e. +4.295 s) or behind (sec = 0): dropped, and the node goes on
+/// exactly as if it had never come: same references, same learned current,
+/// no restart (issue 13, defects 2 and 3).
+#[test]
+fn a_single_bad_stamp_never_restarts_guidance_nor_touches_the_estimate() {
+    type Glitch = (&'static str, fn(f64) -> f64);
+    let glitches: [Glitch; 4] = [
+        ("+3 s", |t| t + 3.0),
+        ("+4.9 s", |t| t + 4.9),
+        ("nanosec 2^32-1", |t| t.floor() + 4.294_967_295),
+        ("sec = 0", |t| t.fract()),
+    ];
+    for (name, glitch) in glitches {
+        let (mut node, t0) = warmed_up();
+        let (mut twin, _) = warmed_up();
+        let _ = node.take_events();
+        let p = |t: f64| PointNed::new(-3.0 + 4.0 * t, 2.0 + 4.0 * t);
+        let bad_t = glitch(t0 + DT);
+        let r = node.on_position(bad_t, p(t0 + DT), t0 + DT);
+        assert!(matches!(r, Err(NoStep::Rejected(_))), "{name}: {r:?}");
+        for k in 1..=40 {
+            let t = t0 + k as f64 * DT;
+            let a = feed(&mut node, t, p(t)).unwrap_or_else(|e| panic!("{name}: {e:?} at {t}"));
+            let b = feed(&mut twin, t, p(t)).unwrap();
+            assert_eq!(a, b, "{name}: at {t}");
+        }
+        assert!(node.take_events().is_empty(), "{name}: no restart, no gap");
+        let r = node.report(t0 + 2.0);
+        assert_eq!(value(&r, "source_restarts"), "0", "{name}");
+        assert_eq!(value(&r, "rejected_messages"), "1", "{name}");
+    }
 }
 
 /// A stamp far ahead while the node clock says little time passed is a
@@ -269,8 +315,10 @@ fn a_stamp_glitch_far_ahead_is_dropped_and_a_real_jump_accepted_as_a_gap() {
             Err(e) => panic!("{e:?}"),
         }
     };
+    // Dropped while the node clock disagrees, then held for two more
+    // positions until three agree.
     assert!(
-        (now - (t + DT) - 5.0).abs() < 0.06,
+        (now - (t + DT) - 5.0 - 2.0 * DT).abs() < 0.06,
         "accepted after reset_after_s: {now}"
     );
     assert!(dropped >= 98, "{dropped}");

@@ -361,5 +361,12 @@ fn sim_restarted_is_detected_and_guidance_reconverges() {
     let (de, dd) = current_error(&out, 1.0, -40.0);
     assert!(de < 0.01 && dd < 1.0, "{de} {dd}");
     assert!(out.errors.ye_m.abs() < 0.1 && out.errors.xe_m.abs() < 0.1);
-    assert!((out.time_s - 250.0).abs() < 1e-6);
+    // The restart is believed on the third position from the new start
+    // (two held), where the particle starts again.
+    let tick = SimConfig::default().tick_s();
+    assert!(
+        (out.time_s - (250.0 - 2.0 * tick)).abs() < 1e-6,
+        "{}",
+        out.time_s
+    );
 }

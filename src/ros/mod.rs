@@ -44,6 +44,7 @@ pub mod param_server;
 pub mod params_file;
 pub mod qos;
 pub mod shutdown;
+pub mod watchdog;
 
 pub use crate::param::ParamError;
 pub use args::{ArgsError, ParamOverride, ParamSource, Remap, RosArgs};

@@ -1,4 +1,4 @@
-//! Running until SIGINT (Ctrl-C) or SIGTERM.
+//! Running until SIGINT (Ctrl-C), SIGTERM or SIGHUP.
 //!
 //! Install the handlers *before* announcing readiness (e.g. printing a
 //! "ready" line a supervisor waits for): a signal that arrives before
@@ -17,6 +17,9 @@ pub enum ShutdownSignal {
     Interrupt,
     /// SIGTERM (e.g. `kill`, `ros2 launch` shutdown, container stop).
     Terminate,
+    /// SIGHUP (the terminal or SSH session went away): a clean shutdown
+    /// too, as `rclcpp` and `rclpy` do not reload on it either.
+    Hangup,
 }
 
 /// How [`ShutdownSignals::run_until`] / [`run_until_shutdown`] ended.
@@ -28,12 +31,13 @@ pub enum Finished<T> {
     Signalled(ShutdownSignal),
 }
 
-/// Installed SIGINT and SIGTERM handlers. From installation on, these
-/// signals no longer terminate the process; they are delivered here.
+/// Installed SIGINT, SIGTERM and SIGHUP handlers. From installation on,
+/// these signals no longer terminate the process; they are delivered here.
 #[derive(Debug)]
 pub struct ShutdownSignals {
     interrupt: Signal,
     terminate: Signal,
+    hangup: Signal,
 }
 
 fn io(what: &str) -> impl FnOnce(std::io::Error) -> RosError + '_ {
@@ -54,14 +58,16 @@ impl ShutdownSignals {
                 .map_err(io("cannot install SIGINT handler"))?,
             terminate: signal(SignalKind::terminate())
                 .map_err(io("cannot install SIGTERM handler"))?,
+            hangup: signal(SignalKind::hangup()).map_err(io("cannot install SIGHUP handler"))?,
         })
     }
 
-    /// Wait for the next SIGINT or SIGTERM.
+    /// Wait for the next SIGINT, SIGTERM or SIGHUP.
     pub async fn recv(&mut self) -> ShutdownSignal {
         tokio::select! {
             _ = self.interrupt.recv() => ShutdownSignal::Interrupt,
             _ = self.terminate.recv() => ShutdownSignal::Terminate,
+            _ = self.hangup.recv() => ShutdownSignal::Hangup,
         }
     }
 
@@ -74,12 +80,12 @@ impl ShutdownSignals {
     }
 }
 
-/// Wait for SIGINT or SIGTERM (handlers installed on the first poll).
+/// Wait for SIGINT, SIGTERM or SIGHUP (handlers installed on the first poll).
 pub async fn wait_for_shutdown_signal() -> Result<ShutdownSignal, RosError> {
     Ok(ShutdownSignals::install()?.recv().await)
 }
 
-/// Run `fut` until it completes or SIGINT/SIGTERM arrives. The handlers are
+/// Run `fut` until it completes or SIGINT/SIGTERM/SIGHUP arrives. The handlers are
 /// installed on the first poll, before `fut` is polled; use
 /// [`ShutdownSignals::install`] to install them earlier.
 pub async fn run_until_shutdown<F: Future>(fut: F) -> Result<Finished<F::Output>, RosError> {

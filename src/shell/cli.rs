@@ -3,7 +3,10 @@
 //! exists), and the console: `RUST_LOG`, `--log-level` as `rcl` reads it,
 //! and two harmless upstream messages demoted to DEBUG.
 
+use std::collections::HashMap;
 use std::io::Write as _;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Mutex;
 
 use log::{Level, LevelFilter, Log, Metadata, Record};
 
@@ -199,6 +202,10 @@ const HARMLESS: &[(&str, &str)] = &[
         "rustdds::discovery::discovery_db",
         "Inconsistent topic update",
     ),
+    // Dropping the entities of a participant whose event loops have died
+    // (the watchdog found them gone and the node says so at ERROR; see
+    // `ros::watchdog`): each removal finds the loop's channel closed.
+    ("rustdds::dds::pubsub", "TrySendError::Disconnected"),
 ];
 
 /// Whether a record is one of [`HARMLESS`].
@@ -211,12 +218,93 @@ pub fn is_harmless(target: &str, message: &str) -> bool {
     })
 }
 
-/// The console logger: `env_logger` with [`HARMLESS`] messages demoted.
-struct Quiet(env_logger::Logger);
+/// Upstream WARN and ERROR lines from one call site are printed at most
+/// once per this many seconds: ros2-client warns once per message about a
+/// stamp with nanosec >= 10^9, 1000 lines a second at 1 kHz.
+pub const UPSTREAM_LOG_PERIOD_S: f64 = 5.0;
+
+/// Upstream log lines suppressed so far (the guidance node's diagnostics
+/// show it as `upstream_log_lines_suppressed`).
+pub static UPSTREAM_SUPPRESSED: AtomicU64 = AtomicU64::new(0);
+
+/// Per call site: when its window began and how many lines it suppressed.
+#[derive(Debug, Default)]
+pub struct FloodLimiter {
+    sites: HashMap<(String, u32), (f64, u64)>,
+}
+
+impl FloodLimiter {
+    /// Whether a line from `site` at `now_s` is printed, and how many
+    /// lines of that site were suppressed since the last printed one.
+    pub fn admit(&mut self, site: (&str, u32), now_s: f64) -> Option<u64> {
+        match self.sites.get_mut(&(site.0.to_string(), site.1)) {
+            Some((start, suppressed)) if now_s - *start < UPSTREAM_LOG_PERIOD_S => {
+                *suppressed += 1;
+                None
+            }
+            Some(window) => {
+                let n = window.1;
+                *window = (now_s, 0);
+                Some(n)
+            }
+            None => {
+                self.sites.insert((site.0.to_string(), site.1), (now_s, 0));
+                Some(0)
+            }
+        }
+    }
+}
+
+/// The console logger: `env_logger` with [`HARMLESS`] messages demoted and
+/// upstream floods limited ([`FloodLimiter`]).
+struct Quiet {
+    inner: env_logger::Logger,
+    flood: Mutex<FloodLimiter>,
+    started: std::time::Instant,
+}
+
+impl Quiet {
+    /// Prints `record`, or counts it if its upstream call site is flooding.
+    fn log_limited(&self, record: &Record<'_>) {
+        let upstream = !record.target().starts_with("adaptive_los");
+        if !upstream || record.level() > Level::Warn {
+            self.inner.log(record);
+            return;
+        }
+        let site = (
+            record.file().unwrap_or(record.target()),
+            record.line().unwrap_or(0),
+        );
+        let now_s = self.started.elapsed().as_secs_f64();
+        let admitted = self
+            .flood
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .admit(site, now_s);
+        match admitted {
+            None => {
+                UPSTREAM_SUPPRESSED.fetch_add(1, Ordering::Relaxed);
+            }
+            Some(0) => self.inner.log(record),
+            Some(n) => self.inner.log(
+                &Record::builder()
+                    .metadata(record.metadata().clone())
+                    .args(format_args!(
+                        "{} ({n} more like this suppressed in the last {UPSTREAM_LOG_PERIOD_S} s)",
+                        record.args()
+                    ))
+                    .module_path(record.module_path())
+                    .file(record.file())
+                    .line(record.line())
+                    .build(),
+            ),
+        }
+    }
+}
 
 impl Log for Quiet {
     fn enabled(&self, metadata: &Metadata<'_>) -> bool {
-        self.0.enabled(metadata)
+        self.inner.enabled(metadata)
     }
 
     fn log(&self, record: &Record<'_>) {
@@ -227,8 +315,8 @@ impl Log for Quiet {
                     .level(Level::Debug)
                     .target(record.target())
                     .build();
-                if self.0.enabled(&demoted) {
-                    self.0.log(
+                if self.inner.enabled(&demoted) {
+                    self.inner.log(
                         &Record::builder()
                             .metadata(demoted)
                             .args(format_args!("{text}"))
@@ -241,11 +329,11 @@ impl Log for Quiet {
                 return;
             }
         }
-        self.0.log(record);
+        self.log_limited(record);
     }
 
     fn flush(&self) {
-        self.0.flush();
+        self.inner.flush();
     }
 }
 
@@ -255,7 +343,12 @@ pub fn init_logging(levels: &LogLevels) {
         .parse_filters(&filter_spec(levels))
         .build();
     let max = logger.filter();
-    if log::set_boxed_logger(Box::new(Quiet(logger))).is_ok() {
+    let quiet = Quiet {
+        inner: logger,
+        flood: Mutex::new(FloodLimiter::default()),
+        started: std::time::Instant::now(),
+    };
+    if log::set_boxed_logger(Box::new(quiet)).is_ok() {
         log::set_max_level(max);
     }
 }
@@ -263,6 +356,20 @@ pub fn init_logging(levels: &LogLevels) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_upstream_flood_prints_one_line_per_period_with_the_count() {
+        let mut f = FloodLimiter::default();
+        let site = ("builtin_interfaces.rs", 99);
+        assert_eq!(f.admit(site, 0.0), Some(0));
+        // 1 kHz for 12 s: one line at 0, 5 and 10 s.
+        let printed: Vec<u64> = (1..12_000)
+            .filter_map(|k| f.admit(site, k as f64 * 1e-3))
+            .collect();
+        assert_eq!(printed, vec![4999, 4999]);
+        // Another site is not held back by the first.
+        assert_eq!(f.admit(("other.rs", 1), 11.0), Some(0));
+    }
 
     #[test]
     fn log_levels_as_rcl_reads_them() {

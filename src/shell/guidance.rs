@@ -14,21 +14,23 @@ use ros2_client::{Publisher, Subscription};
 use super::cli::NodeHelp;
 use super::topics::{self, advertise, subscribe};
 use super::{
-    build_node, convert, lock, now_s, prepare, published, runtime, NodeError, GUIDANCE_NODE_NAME,
+    build_node, convert, lock, now_s, prepare, published, runtime, DdsLife, LifeEnd, NodeError,
+    GUIDANCE_NODE_NAME, WATCHDOG_PERIOD,
 };
 use crate::node::frames::{BodyFrame, WorldFrame};
 use crate::node::guidance::{
-    DropReason, GuidanceConfig, GuidanceNode, Input, NoStep, NodeEvent, PoseInput, WAYPOINTS,
-    WAYPOINTS_GEO,
+    Activation, DropReason, GuidanceConfig, GuidanceNode, Input, NoStep, NodeEvent, PoseInput,
+    WAYPOINTS, WAYPOINTS_GEO,
 };
 use crate::node::rate_limit::{RateLimiter, Verdict};
 use crate::node::Level;
 use crate::param::ParamValue;
-use crate::ros::lifecycle::{Callback, LifecycleCallback, LifecycleServices, Outcome};
+use crate::ros::lifecycle::{Callback, LifecycleCallback, LifecycleServices, Outcome, State};
 use crate::ros::msg::{
     DiagnosticArray, DiagnosticStatus, Float64, Imu, KeyValue, NavSatFix, Odometry,
     Path as PathMsg, PointStamped, QuaternionStamped, Time, TwistStamped, Vector3Stamped,
 };
+use crate::ros::watchdog::{DdsHealth, DdsWatchdog};
 use crate::ros::{shutdown, RosArgs, RosError, RosNode};
 
 /// What a failed receive reports (ros2-client's error type).
@@ -81,19 +83,61 @@ async fn run_guidance(
     config: GuidanceConfig,
     core: Arc<Mutex<GuidanceNode>>,
 ) -> Result<(), NodeError> {
-    let signals = shutdown::ShutdownSignals::install()?;
-    let mut node = build_node(args, &config, &core)?;
+    let mut signals = shutdown::ShutdownSignals::install()?;
+    let mut life = DdsLife::First(args.clone());
+    loop {
+        // Each life builds the whole DDS side again from what the node
+        // holds now: parameters as set at run time, lifecycle state, and
+        // the law state, which never leaves `core`.
+        let config_now = match life {
+            DdsLife::First(_) => config.clone(),
+            DdsLife::Rebuilt(_) => lock(&core).config().clone(),
+        };
+        match run_dds_life(&life, &config_now, &core, &mut signals).await? {
+            LifeEnd::Exit => return Ok(()),
+            LifeEnd::DdsDied(health) => {
+                log::error!(
+                    "DDS stopped ({health:?}: RustDDS left its event loops, e.g. on EINTR after SIGSTOP or a debugger attach); rebuilding the DDS side, law state kept"
+                );
+                lock(&core).note_dds_rebuild();
+                life = DdsLife::rebuilt(&args);
+            }
+        }
+    }
+}
+
+/// The lifecycle state of the node's activation.
+fn lifecycle_state(a: Activation) -> State {
+    match a {
+        Activation::Unconfigured => State::Unconfigured,
+        Activation::Inactive => State::Inactive,
+        Activation::Active => State::Active,
+    }
+}
+
+async fn run_dds_life(
+    life: &DdsLife,
+    config: &GuidanceConfig,
+    core: &Arc<Mutex<GuidanceNode>>,
+    signals: &mut shutdown::ShutdownSignals,
+) -> Result<LifeEnd, NodeError> {
+    let mut node = build_node(life.args(), config, core)?;
 
     let io = GuidanceIo::new(&mut node, config.pose_input)?;
     let mut lifecycle = LifecycleServices::new(&mut node)?;
     let spinner = node.spawn_background_tokio()?;
+    let watchdog = DdsWatchdog::arm();
     let mut callback = lifecycle_callback(core.clone());
-    if config.autostart {
-        for t in ["configure", "activate"] {
-            if !lifecycle.trigger(t, &mut callback) {
-                node.log(LogLevel::Error, &format!("autostart: {t} failed"));
+    match life {
+        DdsLife::First(_) if config.autostart => {
+            for t in ["configure", "activate"] {
+                if !lifecycle.trigger(t, &mut callback) {
+                    node.log(LogLevel::Error, &format!("autostart: {t} failed"));
+                }
             }
         }
+        DdsLife::First(_) => {}
+        DdsLife::Rebuilt(_) => lifecycle.restore(lifecycle_state(lock(core).activation())),
     }
     log::info!(
         "{} up: {} law, {}, waypoints {:?}",
@@ -106,7 +150,7 @@ async fn run_guidance(
     let services = tokio::spawn(lifecycle.serve(callback, move || {
         let _ = finalized_tx.send(());
     }));
-    let result = guidance_loop(&mut node, &core, &io, signals, finalized).await;
+    let result = guidance_loop(&mut node, core, &io, signals, finalized, &watchdog).await;
     io.close().await;
     // Publishers, subscriptions and services are gone now; stop the
     // spinner, then the participant, so nothing is torn down under a
@@ -407,9 +451,10 @@ async fn guidance_loop(
     node: &mut RosNode,
     core: &Mutex<GuidanceNode>,
     io: &GuidanceIo,
-    mut signals: shutdown::ShutdownSignals,
+    signals: &mut shutdown::ShutdownSignals,
     mut finalized: tokio::sync::oneshot::Receiver<()>,
-) -> Result<(), NodeError> {
+    watchdog: &DdsWatchdog,
+) -> Result<LifeEnd, NodeError> {
     let fqn = node.fully_qualified_name();
     let diag_name = format!("{fqn}: adaptive LOS guidance");
     let (
@@ -439,6 +484,7 @@ async fn guidance_loop(
         io.path_latched.async_stream(),
     ));
     let mut diag_timer = tokio::time::interval(Duration::from_secs(1));
+    let mut watchdog_timer = tokio::time::interval(WATCHDOG_PERIOD);
     let mut last_level = Level::Ok;
     // Rate limits run on the wall clock: they protect the log, whatever
     // the time scale of the node clock.
@@ -461,14 +507,20 @@ async fn guidance_loop(
         tokio::select! {
             sig = signals.recv() => {
                 log::info!("{sig:?}: shutting down");
-                return Ok(());
+                return Ok(LifeEnd::Exit);
             }
             Ok(()) = &mut finalized => {
                 node.log(LogLevel::Info, "lifecycle shutdown: finalized, exiting");
                 // Time for the change_state reply, the transition events and
                 // this line to be acknowledged before the participant goes.
                 tokio::time::sleep(FINAL_LINGER).await;
-                return Ok(());
+                return Ok(LifeEnd::Exit);
+            }
+            _ = watchdog_timer.tick() => {
+                match watchdog.check() {
+                    health @ DdsHealth::Dead { .. } => return Ok(LifeEnd::DdsDied(health)),
+                    DdsHealth::Alive | DdsHealth::Unknown => continue,
+                }
             }
             Some(msg) = next_of(&mut position_stream) => {
                 let Some(msg) = received(node, core, &mut limiter, wall_s(), Input::Position, msg) else { continue };
@@ -537,7 +589,11 @@ async fn guidance_loop(
                     node.log(LogLevel::Error, &format!("use_sim_time: cannot follow /clock: {e}"));
                 }
                 let now = now_s(node);
-                let report = lock(core).report(now);
+                let mut report = lock(core).report(now);
+                report.values.push((
+                    "upstream_log_lines_suppressed".to_string(),
+                    super::cli::UPSTREAM_SUPPRESSED.load(std::sync::atomic::Ordering::Relaxed).to_string(),
+                ));
                 if report.level != last_level {
                     // Waiting for sensors that never spoke yet is how every start begins.
                     let level = if report.only_waiting { LogLevel::Info } else { ros_level(report.level) };

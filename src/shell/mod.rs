@@ -22,6 +22,7 @@ use thiserror::Error;
 use crate::node::guidance::GuidanceNode;
 use crate::node::vessel_sim::SimNode;
 use crate::param::{ParamError, ParamTable, ParamValue};
+use crate::ros::watchdog::DdsHealth;
 use crate::ros::{NodeBuilder, RosArgs, RosError, RosNode, USE_SIM_TIME};
 
 /// Default node name of the guidance node.
@@ -168,6 +169,45 @@ fn build_node<T: NodeLogic>(
         })
         .build()
 }
+
+/// Which DDS side a life builds.
+pub(crate) enum DdsLife {
+    /// The start: autostart applies.
+    First(RosArgs),
+    /// After the DDS side died: the lifecycle state is restored, not
+    /// re-entered (configure would forget the law state).
+    Rebuilt(RosArgs),
+}
+
+/// How one life of the DDS side ended.
+pub(crate) enum LifeEnd {
+    /// A signal, or the lifecycle reached `finalized`.
+    Exit,
+    /// The watchdog found RustDDS's threads gone.
+    DdsDied(DdsHealth),
+}
+
+impl DdsLife {
+    /// The life after `args`' DDS side died: the node takes its parameters
+    /// from its configuration as it is now, not from the command line
+    /// (which would undo every set made at run time).
+    pub(crate) fn rebuilt(args: &RosArgs) -> DdsLife {
+        let mut again = args.clone();
+        again.params.retain(|p| p.name == USE_SIM_TIME);
+        DdsLife::Rebuilt(again)
+    }
+
+    /// The arguments this life builds its node from.
+    pub(crate) fn args(&self) -> RosArgs {
+        match self {
+            DdsLife::First(a) | DdsLife::Rebuilt(a) => a.clone(),
+        }
+    }
+}
+
+/// How often the DDS threads are checked: a dead DDS side is noticed
+/// within this (the requirement is 2 s).
+pub(crate) const WATCHDOG_PERIOD: std::time::Duration = std::time::Duration::from_millis(500);
 
 /// The node's time in seconds: wall time, or `/clock` time with
 /// `use_sim_time` (zero until the first clock message, so input ages never

@@ -12,7 +12,10 @@ use ros2_client::{Publisher, Subscription};
 
 use super::cli::NodeHelp;
 use super::topics::{self, advertise, subscribe};
-use super::{build_node, lock, prepare, published, runtime, NodeError, FRAME_ID, SIM_NODE_NAME};
+use super::{
+    build_node, lock, prepare, published, runtime, DdsLife, LifeEnd, NodeError, FRAME_ID,
+    SIM_NODE_NAME, WATCHDOG_PERIOD,
+};
 use crate::node::frames::{quaternion_of_heading, WorldFrame};
 use crate::node::rate_limit::{RateLimiter, Verdict};
 use crate::node::vessel_sim::faults::DelayLine;
@@ -22,6 +25,7 @@ use crate::ros::msg::{
     PoseWithCovariance, Quaternion, Twist, TwistStamped, TwistWithCovariance, Vector3,
     Vector3Stamped,
 };
+use crate::ros::watchdog::{DdsHealth, DdsWatchdog};
 use crate::ros::{shutdown, RosArgs, RosError, RosNode};
 
 /// What `vessel_sim_node --help` says.
@@ -70,11 +74,38 @@ async fn run_sim(
     config: SimConfig,
     core: Arc<Mutex<SimNode>>,
 ) -> Result<(), NodeError> {
-    let signals = shutdown::ShutdownSignals::install()?;
-    let mut node = build_node(args, &config, &core)?;
+    let mut signals = shutdown::ShutdownSignals::install()?;
+    let mut life = DdsLife::First(args.clone());
+    loop {
+        // As the guidance node: a DDS side that died is built again; the
+        // vessel, its clock and the parameters set at run time stay.
+        let config_now = match life {
+            DdsLife::First(_) => config.clone(),
+            DdsLife::Rebuilt(_) => lock(&core).config().clone(),
+        };
+        match run_dds_life(&life, &config_now, &core, &mut signals).await? {
+            LifeEnd::Exit => return Ok(()),
+            LifeEnd::DdsDied(health) => {
+                log::error!(
+                    "DDS stopped ({health:?}: RustDDS left its event loops, e.g. on EINTR after SIGSTOP or a debugger attach); rebuilding the DDS side, the vessel kept"
+                );
+                life = DdsLife::rebuilt(&args);
+            }
+        }
+    }
+}
 
-    let io = SimIo::new(&mut node, &config)?;
+async fn run_dds_life(
+    life: &DdsLife,
+    config: &SimConfig,
+    core: &Arc<Mutex<SimNode>>,
+    signals: &mut shutdown::ShutdownSignals,
+) -> Result<LifeEnd, NodeError> {
+    let mut node = build_node(life.args(), config, core)?;
+
+    let io = SimIo::new(&mut node, config)?;
     let spinner = node.spawn_background_tokio()?;
+    let watchdog = DdsWatchdog::arm();
     log::info!(
         "{} up: vessel {}{}, {} Hz, time scale {}, current {} m/s toward {} deg",
         node.fully_qualified_name(),
@@ -89,17 +120,20 @@ async fn run_sim(
         config.current.speed_m_s,
         config.current.direction_deg
     );
-    if config.faults.any() {
+    let first = matches!(life, DdsLife::First(_));
+    if config.faults.any() && first {
         node.log(
             LogLevel::Warn,
             &format!("sensor fault injection on: {:?}", config.faults),
         );
     }
-    let result = sim_loop(&mut node, &core, &config, &io, signals).await;
+    let result = sim_loop(&mut node, core, config, &io, signals, first, &watchdog).await;
     io.close().await;
-    let counts = lock(&core).fault_counts();
-    if counts != Default::default() {
-        log::info!("faults injected: {counts:?}");
+    if matches!(result, Ok(LifeEnd::Exit)) {
+        let counts = lock(core).fault_counts();
+        if counts != Default::default() {
+            log::info!("faults injected: {counts:?}");
+        }
     }
     node.shutdown(spinner).await;
     result
@@ -280,8 +314,10 @@ async fn sim_loop(
     core: &Mutex<SimNode>,
     config: &SimConfig,
     io: &SimIo,
-    mut signals: shutdown::ShutdownSignals,
-) -> Result<(), NodeError> {
+    signals: &mut shutdown::ShutdownSignals,
+    first_life: bool,
+    watchdog: &DdsWatchdog,
+) -> Result<LifeEnd, NodeError> {
     // Hold simulated time at zero until a guidance node is matched both
     // ways (or `wait_for_guidance_s` of wall time passed), so the run starts
     // from the configured initial conditions instead of drifting during
@@ -298,18 +334,21 @@ async fn sim_loop(
         node.resolve_topic(topics::SIM_HEADING_REF.name)?,
         node.resolve_topic(topics::SIM_SURGE_REF.name)?,
     ];
-    let matched = async {
-        while !SimIo::guidance_matched(node, &topics) {
-            tokio::time::sleep(Duration::from_millis(20)).await;
-        }
-    };
-    tokio::select! {
-        sig = signals.recv() => {
-            log::info!("{sig:?}: shutting down");
-            return Ok(());
-        }
-        r = tokio::time::timeout(wait, matched) => if r.is_err() {
-            log::warn!("no guidance matched within {:.1} s: starting anyway", wait.as_secs_f64());
+    // (Once: a rebuilt DDS side finds the vessel under way.)
+    if first_life {
+        let matched = async {
+            while !SimIo::guidance_matched(node, &topics) {
+                tokio::time::sleep(Duration::from_millis(20)).await;
+            }
+        };
+        tokio::select! {
+            sig = signals.recv() => {
+                log::info!("{sig:?}: shutting down");
+                return Ok(LifeEnd::Exit);
+            }
+            r = tokio::time::timeout(wait, matched) => if r.is_err() {
+                log::warn!("no guidance matched within {:.1} s: starting anyway", wait.as_secs_f64());
+            }
         }
     }
     let wall_period = Duration::from_secs_f64(config.tick_s() / config.time_scale);
@@ -317,7 +356,8 @@ async fn sim_loop(
     ticker.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
     let mut heading_stream = Box::pin(io.heading_ref.async_stream());
     let mut surge_stream = Box::pin(io.surge_ref.async_stream());
-    let mut first = true;
+    let mut first = first_life;
+    let mut watchdog_timer = tokio::time::interval(WATCHDOG_PERIOD);
     // Delayed sample sets (latency_s, jitter_s), served by their own timer
     // so the delays are honoured whatever the tick period. Wall seconds
     // since `started`.
@@ -332,7 +372,12 @@ async fn sim_loop(
         tokio::select! {
             sig = signals.recv() => {
                 log::info!("{sig:?}: shutting down");
-                return Ok(());
+                return Ok(LifeEnd::Exit);
+            }
+            _ = watchdog_timer.tick() => {
+                if let health @ DdsHealth::Dead { .. } = watchdog.check() {
+                    return Ok(LifeEnd::DdsDied(health));
+                }
             }
             Some(msg) = heading_stream.next() => match msg {
                 Ok((m, _)) => lock(core).on_heading_ref(m.data),

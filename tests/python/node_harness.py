@@ -347,6 +347,7 @@ class NavFeed:
         self.hdg = node.create_publisher(Float64, f"{prefix}/nav/heading", 10)
         self.vel = node.create_publisher(TwistStamped, f"{prefix}/nav/relative_velocity", 10)
         self.resent = 0
+        self.answered_once = False
 
     def wait_matched(self, timeout=20.0):
         pubs = (self.pos, self.hdg, self.vel)
@@ -382,6 +383,10 @@ class NavFeed:
         samples can be lost). Returns (psi_d, u_rd, xe, ye)."""
         out = self.out
         before = dict(out.count)
+        if not self.answered_once:
+            # Right after discovery one side may not have matched the other
+            # yet (slow on a loaded machine): give the first step longer.
+            tries = max(tries, 40)
 
         def answered():
             te = out.latest.get("tracking_error")
@@ -400,6 +405,7 @@ class NavFeed:
             while not answered() and time.monotonic() < deadline:
                 self.session.spin_once(0.01)
             if answered():
+                self.answered_once = True
                 break
         else:
             pytest.fail(f"no answer to the position stamped {t:.3f} s after {tries} tries")

@@ -13,6 +13,8 @@ pub(super) struct Counters {
     pub receive_errors: [u64; Input::ALL.len()],
     pub restarts: u64,
     pub gap_resumes: u64,
+    /// Times the shell rebuilt a DDS side that had died.
+    pub dds_rebuilds: u64,
     pub internal: u64,
 }
 
@@ -169,6 +171,12 @@ impl GuidanceNode {
                 "position stamps jumped back: source restarted, guidance restarted".to_string(),
             ));
         }
+        if c.dds_rebuilds > since.dds_rebuilds {
+            problems.push((
+                Level::Warn,
+                "the DDS side had stopped (EINTR after a stop signal or a debugger?) and was rebuilt; law state kept".to_string(),
+            ));
+        }
         if c.gap_resumes > since.gap_resumes {
             problems.push((
                 Level::Warn,
@@ -305,6 +313,7 @@ impl GuidanceNode {
         }
         kv("source_restarts", c.restarts.to_string());
         kv("gap_resumes", c.gap_resumes.to_string());
+        kv("dds_rebuilds", c.dds_rebuilds.to_string());
         kv("internal_errors", c.internal.to_string());
         kv("converged", converged.to_string());
         kv("law", self.config.law_kind.to_string());

@@ -231,18 +231,39 @@ pub(super) fn check_position(
 /// What a position stamp says relative to the last stepped one.
 #[derive(Debug, Clone, PartialEq)]
 pub(super) enum StampVerdict {
-    /// After it, by a plausible amount (or a gap the node clock confirms).
+    /// After it, by a plausible amount.
     Next,
-    /// Far before it: the source restarted.
-    Restart,
-    /// Not after it, or a glitch far ahead of it: drop.
+    /// Far before it (more than `input_timeout_s`): a source restart, if
+    /// the next stamps confirm it.
+    FarBack,
+    /// Ahead of it by [`SUSPECT_AHEAD_S`] more than the node clock saw
+    /// pass (a source clock that jumped, if the next stamps confirm it).
+    FarAhead,
+    /// Not after it, or a glitch far ahead of the node clock: drop.
     Drop(Dropped),
 }
 
+/// A stamp that claims this much more time passed since the last stepped
+/// one than the node clock saw, s, is held until the next stamps continue
+/// from it: a single stamp 1-5 s in the future (a wrong nanosec field, a
+/// clock glitch) must not become a 5 s integration step after which every
+/// good stamp looks like a jump back. An outage is no suspect (the node
+/// clock ran through it too), nor is a burst after a network stall (each
+/// stamp is compared with the one stepped just before it). 0.5 s is ten
+/// samples at 20 Hz, far above transport jitter.
+pub const SUSPECT_AHEAD_S: f64 = 0.5;
+
+/// A stamp far back (a restart) or far ahead (a gap) is believed once this
+/// many consecutive positions agree on it (each after the previous, less
+/// than [`SUSPECT_AHEAD_S`] apart): 0.1 s at 20 Hz, and no single outlier,
+/// nor two, ever restarts guidance or wipes the learned current.
+pub const STAMP_CONFIRMATIONS: u32 = 3;
+
 /// Classifies `stamp_s` (arriving at `now_s`) against the last stepped
-/// position `prev`: more than `input_timeout_s` back means a restart; not
-/// after it is a drop; more than `reset_after_s` ahead while less than that
-/// passed on the node clock is a glitch.
+/// position `prev`: more than `input_timeout_s` back is a restart
+/// candidate; not after it is a drop; more than `reset_after_s` ahead while
+/// less than that passed on the node clock is a glitch; further ahead than
+/// the node clock by [`SUSPECT_AHEAD_S`] is a clock-jump candidate.
 pub(super) fn classify_stamp(
     prev: Stamped,
     stamp_s: f64,
@@ -253,7 +274,7 @@ pub(super) fn classify_stamp(
     let d_stamp = stamp_s - prev.stamp_s;
     let elapsed_s = now_s - prev.at_s;
     if d_stamp < -input_timeout_s {
-        StampVerdict::Restart
+        StampVerdict::FarBack
     } else if d_stamp <= 0.0 {
         StampVerdict::Drop(dropped(
             Input::Position,
@@ -276,7 +297,68 @@ pub(super) fn classify_stamp(
                 "stamp {stamp_s:.3} s is {d_stamp:.3} s after the previous one, but only {elapsed_s:.3} s passed on the node clock"
             ),
         ))
+    } else if d_stamp > elapsed_s.max(0.0) + SUSPECT_AHEAD_S {
+        StampVerdict::FarAhead
     } else {
         StampVerdict::Next
+    }
+}
+
+/// Consecutive positions whose stamps left the last stepped one far behind
+/// (or far ahead): believed after [`STAMP_CONFIRMATIONS`] of them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct SuspectRun {
+    /// Far back (true) or far ahead.
+    pub back: bool,
+    /// The latest stamp of the run, s.
+    pub last_stamp_s: f64,
+    /// How many positions agree so far.
+    pub count: u32,
+}
+
+impl SuspectRun {
+    /// The run after one more suspect stamp: continued if it follows the
+    /// latest one closely, else a new run.
+    pub fn extend(run: Option<SuspectRun>, back: bool, stamp_s: f64) -> SuspectRun {
+        match run {
+            Some(r)
+                if r.back == back
+                    && stamp_s > r.last_stamp_s
+                    && stamp_s - r.last_stamp_s <= SUSPECT_AHEAD_S =>
+            {
+                SuspectRun {
+                    back,
+                    last_stamp_s: stamp_s,
+                    count: r.count + 1,
+                }
+            }
+            _ => SuspectRun {
+                back,
+                last_stamp_s: stamp_s,
+                count: 1,
+            },
+        }
+    }
+
+    /// Enough positions agree.
+    pub fn confirmed(&self) -> bool {
+        self.count >= STAMP_CONFIRMATIONS
+    }
+
+    /// The drop of a position held in this run.
+    pub fn held(&self, stamp_s: f64, prev_s: f64) -> Dropped {
+        let (reason, what) = if self.back {
+            (DropReason::StampBackwards, "far before")
+        } else {
+            (DropReason::StampJumpAhead, "far after")
+        };
+        dropped(
+            Input::Position,
+            reason,
+            format!(
+                "stamp {stamp_s:.3} s is {what} the previous {prev_s:.3} s: held until {STAMP_CONFIRMATIONS} consecutive positions agree ({} so far)",
+                self.count
+            ),
+        )
     }
 }

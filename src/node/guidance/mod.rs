@@ -24,7 +24,7 @@ use adaptive_los_core::{
 
 use crate::param::{ParamError, ParamTable, ParamValue};
 use diagnostics::Counters;
-use inputs::{Received, StampVerdict, Stamped};
+use inputs::{Received, StampVerdict, Stamped, SuspectRun};
 
 /// Most events kept between two [`GuidanceNode::take_events`] calls.
 const MAX_EVENTS: usize = 16;
@@ -70,6 +70,9 @@ pub struct GuidanceNode {
     /// Latest position that produced a step: dt and the stamp checks are
     /// relative to it.
     last_step: Option<Stamped>,
+    /// Positions held since `last_step` because their stamps jumped far
+    /// back or ahead, until enough agree.
+    suspect: Option<SuspectRun>,
     activation: Activation,
     /// The law has state from a step since it was built or reset.
     law_started: bool,
@@ -115,6 +118,7 @@ impl GuidanceNode {
             position: None,
             position_same_since_s: 0.0,
             last_step: None,
+            suspect: None,
             activation: Activation::Unconfigured,
             law_started: false,
             resume: false,
@@ -160,8 +164,15 @@ impl GuidanceNode {
     /// across the pause.
     pub fn deactivate(&mut self) {
         self.last_step = None;
+        self.suspect = None;
         self.water.reset();
         self.activation = Activation::Inactive;
+    }
+
+    /// The shell rebuilt its DDS side after it died (reported on the
+    /// diagnostics); nothing of the law changes.
+    pub fn note_dds_rebuild(&mut self) {
+        self.counters.dds_rebuilds += 1;
     }
 
     /// Transition `cleanup` (inactive to unconfigured): everything the law
@@ -177,6 +188,7 @@ impl GuidanceNode {
         self.law_started = false;
         self.resume = false;
         self.last_step = None;
+        self.suspect = None;
         self.last = None;
         self.water.reset();
     }
@@ -223,6 +235,7 @@ impl GuidanceNode {
         }
         if restart {
             self.last_step = None;
+            self.suspect = None;
         }
         self.config = next;
         Ok(())
@@ -352,10 +365,31 @@ impl GuidanceNode {
         }
         if let Some(prev) = self.last_step {
             let c = &self.config;
-            match inputs::classify_stamp(prev, stamp_s, now_s, c.input_timeout_s, c.reset_after_s) {
-                StampVerdict::Next => {}
-                StampVerdict::Restart => {
-                    // Time went far back: the source restarted. Start over.
+            let far_back = match inputs::classify_stamp(
+                prev,
+                stamp_s,
+                now_s,
+                c.input_timeout_s,
+                c.reset_after_s,
+            ) {
+                StampVerdict::Next => {
+                    self.suspect = None;
+                    None
+                }
+                StampVerdict::FarBack => Some(true),
+                StampVerdict::FarAhead => Some(false),
+                StampVerdict::Drop(d) => return Err(self.drop_input(d)),
+            };
+            if let Some(back) = far_back {
+                let run = SuspectRun::extend(self.suspect, back, stamp_s);
+                if !run.confirmed() {
+                    self.suspect = Some(run);
+                    return Err(self.drop_input(run.held(stamp_s, prev.stamp_s)));
+                }
+                self.suspect = None;
+                if back {
+                    // Time went far back and stayed there: the source
+                    // restarted. Start over.
                     self.event(NodeEvent::SourceRestarted {
                         from_s: prev.stamp_s,
                         to_s: stamp_s,
@@ -364,9 +398,10 @@ impl GuidanceNode {
                     self.law.reset();
                     self.law_started = false;
                     self.last_step = None;
+                    self.suspect = None;
                     self.water.reset();
                 }
-                StampVerdict::Drop(d) => return Err(self.drop_input(d)),
+                // Far ahead and confirmed: a gap, stepped over below.
             }
         }
         self.record_position(position_ned, now_s);
@@ -467,6 +502,7 @@ impl GuidanceNode {
         self.law.reset();
         self.law_started = false;
         self.last_step = None;
+        self.suspect = None;
         self.event(NodeEvent::Internal(what.clone()));
         NoStep::Internal(what)
     }

@@ -246,6 +246,14 @@ impl StateMachine {
         self.state
     }
 
+    /// Sets a primary state (`unconfigured`, `inactive`, `active`)
+    /// directly, with no callback; other states are ignored.
+    pub fn restore(&mut self, state: State) {
+        if matches!(state, Unconfigured | Inactive | Active) {
+            self.state = state;
+        }
+    }
+
     /// The transitions a client may trigger now (none from a transition
     /// state or from `finalized`).
     pub fn available(&self) -> Vec<Transition> {

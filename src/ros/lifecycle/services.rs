@@ -77,6 +77,13 @@ impl LifecycleServices {
         self.machine.state()
     }
 
+    /// Puts the machine in the primary state `state` without running a
+    /// transition or publishing events: a node whose DDS side was rebuilt
+    /// is still where it was. Other states are ignored.
+    pub fn restore(&mut self, state: State) {
+        self.machine.restore(state);
+    }
+
     /// Runs the transition `label` from the state now (the node's own
     /// start, `autostart`), publishing its events.
     ///
