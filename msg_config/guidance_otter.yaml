@@ -72,6 +72,9 @@
     # Positions (and waypoints) farther than this from the NED origin are faults.
     # [m] range [1, 1e8]
     max_position_m: 1000000.0
+    # Most waypoints of a path (waypoints and waypoints_geo together, or a
+    # nav_msgs/Path); a longer one is refused whole. At most 3500.
+    max_waypoints: 2000
     # Longest dt the observers integrate over. [s] range [1e-3, 60]
     max_step_s: 5.0
     # A longer gap between steps re-initialises the observers (current kept); also

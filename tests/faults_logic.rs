@@ -9,7 +9,7 @@
 mod logic_support;
 
 use adaptive_los::node::guidance::{
-    DropReason, GuidanceConfig, GuidanceNode, Input, NoStep, NodeEvent,
+    output_is_finite, DropReason, GuidanceConfig, GuidanceNode, Input, NoStep, NodeEvent,
 };
 use adaptive_los::node::Level;
 use adaptive_los::ros::ParamValue;
@@ -480,4 +480,61 @@ fn reset_after_s_must_lie_in_zero_to_max_step() {
         .unwrap();
     node.set_param("max_step_s", &ParamValue::Double(2.0))
         .unwrap();
+}
+
+// ------------------------------------------------ bounds and final guard
+
+/// Gains the RK4 integrator cannot follow are refused whole (issue 13,
+/// defect 9), by range and by the combined stiffness rule; the node's
+/// configuration is untouched.
+#[test]
+fn gains_the_integrator_cannot_follow_are_refused() {
+    let (mut node, _) = warmed_up();
+    let before = node.config().clone();
+    for (name, v) in [("k3", 1e308), ("k1", 1e308), ("lookahead_m", 1e-300)] {
+        let e = node.set_param(name, &ParamValue::Double(v)).unwrap_err();
+        assert!(e.to_string().contains(name), "{e}");
+    }
+    // Each within its range, too fast together: k1 = 1000 1/s with
+    // max_step_s = 60 s needs 600 000 RK4 sub-steps.
+    let e = node
+        .set_params(&[
+            ("k1".to_string(), ParamValue::Double(1000.0)),
+            ("max_step_s".to_string(), ParamValue::Double(60.0)),
+        ])
+        .unwrap_err();
+    assert!(e.to_string().contains("fastest observer rate"), "{e}");
+    assert_eq!(*node.config(), before);
+}
+
+/// The last guard looks at the law's state as well as the references: a
+/// NaN observer state is never kept.
+#[test]
+fn the_final_guard_checks_the_observer_state() {
+    let (node, _) = warmed_up();
+    let mut out = *node.last_output().unwrap();
+    assert!(output_is_finite(&out));
+    if let adaptive_los_core::LawDetail::Adaptive(a) = &mut out.detail {
+        a.observer.xe_hat_m = f64::NAN;
+    }
+    assert!(!output_is_finite(&out));
+}
+
+/// A path longer than max_waypoints is refused whole, by parameter and
+/// as a nav_msgs/Path (issue 13, defect 11).
+#[test]
+fn a_path_longer_than_max_waypoints_is_refused() {
+    let (mut node, _) = warmed_up();
+    let long: Vec<f64> = (0..100_000).flat_map(|k| [k as f64, 0.0]).collect();
+    let e = node
+        .set_param("waypoints", &ParamValue::DoubleArray(long))
+        .unwrap_err();
+    assert!(e.to_string().contains("max_waypoints = 2000"), "{e}");
+    let ok: Vec<f64> = (0..2000).flat_map(|k| [k as f64, 0.0]).collect();
+    node.set_param("waypoints", &ParamValue::DoubleArray(ok))
+        .unwrap();
+    let e = node
+        .set_param("max_waypoints", &ParamValue::Integer(1999))
+        .unwrap_err();
+    assert!(e.to_string().contains("2000 waypoints"), "{e}");
 }

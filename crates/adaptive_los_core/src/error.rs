@@ -24,6 +24,16 @@ pub enum GuidanceError {
         /// k4, must be > 0.
         k4: f64,
     },
+    /// The observers would be too fast for the integrator over one step.
+    #[error("the fastest observer rate (k1 + max_relative_speed_m_s / lookahead_m, kx + k3, sqrt(k2), sqrt(|k4|)) is {rate_per_s:.4e} 1/s; with max_step_s = {max_step_s} s it must be <= {limit_per_s:.4e} 1/s, or RK4 cannot integrate a step stably (lower the gains or max_step_s, or raise lookahead_m)")]
+    TooStiff {
+        /// The fastest rate, 1/s.
+        rate_per_s: f64,
+        /// The largest allowed with this max_step_s, 1/s.
+        limit_per_s: f64,
+        /// max_step_s, s.
+        max_step_s: f64,
+    },
     /// The waypoint list cannot define a path.
     #[error("invalid path: {0}")]
     InvalidPath(String),

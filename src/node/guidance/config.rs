@@ -37,6 +37,11 @@ pub struct GuidanceConfig {
     /// Positions farther than this from the NED origin are dropped as
     /// sensor faults, m. Waypoints must lie within it too.
     pub max_position_m: f64,
+    /// Most waypoints a path may have (`waypoints` and `waypoints_geo`
+    /// together, or a `nav_msgs/Path`): bounds the node's memory, and keeps
+    /// the parameter services' replies, 16 bytes per waypoint, below the
+    /// about 64 kB that RustDDS 0.15 delivers as one service reply.
+    pub max_waypoints: i64,
     /// A gap between stepped position stamps longer than this re-initialises
     /// the observers (`GuidanceLaw::step_after_gap`) instead of
     /// integrating across it, s. In (0, `max_step_s`]. Also the threshold of
@@ -122,6 +127,7 @@ impl Default for GuidanceConfig {
             waypoints_ne: vec![0.0, 0.0, 60.0, 200.0],
             input_timeout_s: 1.0,
             max_position_m: 1e6,
+            max_waypoints: DEFAULT_MAX_WAYPOINTS,
             reset_after_s: 5.0,
             law_kind: LawKind::Adaptive,
             autostart: true,
@@ -140,6 +146,14 @@ impl Default for GuidanceConfig {
 pub const WAYPOINTS: &str = "waypoints";
 /// Name of the geodetic waypoint parameter.
 pub const WAYPOINTS_GEO: &str = "waypoints_geo";
+
+/// Default of `max_waypoints`: a 2000-point path (a 10 km route every
+/// 5 m) makes a 32 kB parameter reply.
+pub const DEFAULT_MAX_WAYPOINTS: i64 = 2000;
+
+/// The largest `max_waypoints`: 3500 waypoints are 56 kB of doubles in a
+/// reply, still under the 64 kB a reply may have.
+pub const MAX_WAYPOINTS_LIMIT: i64 = 3500;
 /// Name of the law parameter.
 pub const LAW: &str = "law";
 /// Name of the lifecycle start parameter.
@@ -200,6 +214,7 @@ static SPECS: &[ParamSpec<GuidanceConfig>] = &[
     Spec::double("u_rd_max_m_s", "m/s", "Upper limit of u_rd; while a limit binds, theta_x_hat is frozen (anti-windup).", Range::float(0.01, 100.0), |c| c.law.u_rd_max_m_s.get_or_insert(100.0)),
     Spec::double("max_relative_speed_m_s", "m/s", "Faster ur or vr readings are dropped as sensor faults.", Range::float(0.1, 100.0), |c| &mut c.law.max_relative_speed_m_s).first_of("Input checks and timing"),
     Spec::double("max_position_m", "m", "Positions (and waypoints) farther than this from the NED origin are faults.", Range::float(1.0, 1e8), |c| &mut c.max_position_m),
+    Spec::integer("max_waypoints", "Most waypoints of a path (waypoints and waypoints_geo together, or a nav_msgs/Path); a longer one is refused whole. At most 3500: a parameter reply above about 64 kB is never delivered.", Range::integer(2, MAX_WAYPOINTS_LIMIT), |c| &mut c.max_waypoints),
     Spec::double("max_step_s", "s", "Longest dt the observers integrate over.", Range::float(1e-3, 60.0), |c| &mut c.law.max_step_s),
     Spec::double("reset_after_s", "s", "A longer gap between steps re-initialises the observers (current kept); also the stamp-glitch threshold; <= max_step_s.", Range::float(1e-3, 60.0), |c| &mut c.reset_after_s),
     Spec::double("input_timeout_s", "s", "Older heading, velocity or position stop the references; a stamp this far back means the source restarted.", Range::float(1e-3, 3600.0), |c| &mut c.input_timeout_s),
@@ -363,6 +378,13 @@ impl ParamTable for GuidanceConfig {
     /// `max_position_m`, and `reset_after_s <= max_step_s`.
     fn validate(&self) -> Result<(), ParamError> {
         self.law.validate()?;
+        let points = (self.waypoints_ne.len() + self.waypoints_geo.len()) / 2;
+        if points as i64 > self.max_waypoints {
+            return Err(invalid(format!(
+                "a path of {points} waypoints is longer than max_waypoints = {} (at most {MAX_WAYPOINTS_LIMIT}: a longer parameter reply would not be delivered)",
+                self.max_waypoints
+            )));
+        }
         let path_ne = self.path_ne()?;
         WaypointPath::from_flat(&path_ne)?;
         if self.pose_input == PoseInput::NavSatFix && self.datum().is_none() {

@@ -19,7 +19,8 @@ pub use nav::GeoFix;
 pub use water_check::{WaterCheck, WaterFinding};
 
 use adaptive_los_core::{
-    AnyLaw, AnyOutput, GuidanceError, GuidanceLaw, LawKind, Measurement, PointNed, WaypointPath,
+    AnyLaw, AnyOutput, GuidanceError, GuidanceLaw, LawDetail, LawKind, Measurement, PointNed,
+    WaypointPath,
 };
 
 use crate::param::{ParamError, ParamTable, ParamValue};
@@ -538,8 +539,24 @@ pub fn output_is_finite(o: &AnyOutput) -> bool {
             c.velocity_ned_m_s.y,
         ]
     });
+    // The law's own state too: a NaN observer state can hide behind finite
+    // references for a while (a clamp, a frozen integrator) and would never
+    // leave by itself.
+    let state = match o.detail {
+        LawDetail::Adaptive(a) => [
+            a.observer.xe_hat_m,
+            a.observer.ye_hat_m,
+            a.observer.theta_x_hat_m_s,
+            a.observer.theta_y_hat_m_s,
+            a.alpha_y_m,
+        ],
+        LawDetail::Ilos(i) => [i.y_int_s; 5],
+        LawDetail::Alos(a) => [a.beta_hat_rad; 5],
+        LawDetail::Los => [0.0; 5],
+    };
     [o.psi_d_rad, o.u_rd_m_s, o.errors.xe_m, o.errors.ye_m]
         .iter()
         .chain(c.iter())
+        .chain(state.iter())
         .all(|v| v.is_finite())
 }

@@ -435,7 +435,7 @@ impl AdaptiveLos {
         let o = st.observer;
         let gamma_p_rad = self.path.gamma_p_rad(st.segment);
         let surge = surge_reference(&self.params, &o, d);
-        let (num, den) = zeta_t_parts(d, surge.e_m, self.params.lookahead_m);
+        let (num, den) = zeta_t_parts(d, surge.e_m, &self.params);
         // eq. (15): psi_d = gamma_p - beta_r - atan(e / Delta) = gamma_p - zeta_t
         // (before the clamp of zeta_t, which only limits eq. (37)).
         let psi_d_rad = wrap_to_pi(gamma_p_rad - num.atan2(den));

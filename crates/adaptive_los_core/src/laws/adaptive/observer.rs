@@ -7,14 +7,7 @@ use super::references::alpha_y_m;
 use super::state::{Drive, ObserverState};
 use crate::math::{fast_hypot, project, rk4_with_input, substeps};
 
-/// max(kx + k3, sqrt(k2), sqrt(|k4|), 1), 1/s: the speed-independent part
-/// of the fastest observer rate, which sizes the RK4 sub-steps.
-pub(crate) fn rate_floor_per_s(p: &AdaptiveLosParams) -> f64 {
-    (p.kx + p.k3)
-        .max(p.k2.sqrt())
-        .max(p.k4.abs().sqrt())
-        .max(1.0)
-}
+pub(crate) use super::params::rate_floor_per_s;
 
 /// Right-hand sides of eqs. (17), (18), (39), (40). `freeze_theta_x`: u_rd
 /// is limited, eq. (38) does not hold, and theta_x_hat would wind up.

@@ -135,6 +135,22 @@ impl AdaptiveLosParams {
                 check("u_rd_max_m_s", u, u >= lo, "must be >= u_rd_min_m_s")?;
             }
         }
+        // The observers are integrated by RK4 in sub-steps of h with
+        // h * rate <= 0.2 (math::substeps), at most MAX_SUBSTEPS per call;
+        // the fastest rate over a call of max_step_s must fit in them, or
+        // h * rate grows past RK4's stability limit (2.8) and the state
+        // overflows. The rate bound is k1 + max_relative_speed / Delta
+        // (eq. (17)) or the along-track and adaptation rates.
+        let fastest =
+            (self.k1 + self.max_relative_speed_m_s / self.lookahead_m).max(rate_floor_per_s(self));
+        let limit = MAX_OBSERVER_RATE_TIMES_STEP / self.max_step_s;
+        if !(fastest <= limit) {
+            return Err(GuidanceError::TooStiff {
+                rate_per_s: fastest,
+                limit_per_s: limit,
+                max_step_s: self.max_step_s,
+            });
+        }
         if !along_track_is_hurwitz(self.kx, self.k3, self.k4) {
             return Err(GuidanceError::NotHurwitz {
                 kx_plus_k3: self.kx + self.k3,
@@ -144,6 +160,20 @@ impl AdaptiveLosParams {
         Ok(())
     }
 }
+
+/// max(kx + k3, sqrt(k2), sqrt(|k4|), 1), 1/s: the speed-independent part
+/// of the fastest observer rate, which sizes the RK4 sub-steps.
+pub(crate) fn rate_floor_per_s(p: &AdaptiveLosParams) -> f64 {
+    (p.kx + p.k3)
+        .max(p.k2.sqrt())
+        .max(p.k4.abs().sqrt())
+        .max(1.0)
+}
+
+/// The largest (fastest observer rate) x (max_step_s) the integrator
+/// covers: 0.2 per RK4 sub-step times [`crate::math::MAX_SUBSTEPS`]
+/// sub-steps (20 000; Section VI uses 10.6 1/s x 5 s = 53).
+pub const MAX_OBSERVER_RATE_TIMES_STEP: f64 = 0.2 * crate::math::MAX_SUBSTEPS as f64;
 
 /// Eq. (41): the along-track observer error matrix
 /// A = [[-(kx + k3), 1], [-k4, 0]] must be Hurwitz.
@@ -190,6 +220,28 @@ mod tests {
             let stable = a.complex_eigenvalues().iter().all(|l| l.re < 0.0);
             assert_eq!(along_track_is_hurwitz(kx, k3, k4), stable, "{kx} {k3} {k4}");
         }
+    }
+
+    /// Gains the integrator cannot follow are refused (issue 13: 1e308
+    /// for a gain, a lookahead of 1e-300), and the bound's edge passes.
+    #[test]
+    fn refuses_gains_too_fast_for_the_integrator() {
+        for f in [
+            (|p: &mut AdaptiveLosParams| p.k1 = 1e308) as fn(&mut AdaptiveLosParams),
+            |p| p.k3 = 1e308,
+            |p| p.k2 = 1e308,
+            |p| p.k4 = 1e308,
+            |p| p.lookahead_m = 1e-300,
+        ] {
+            let mut p = AdaptiveLosParams::default();
+            f(&mut p);
+            let e = p.validate().unwrap_err().to_string();
+            assert!(e.contains("fastest observer rate"), "{e}");
+        }
+        let mut edge = AdaptiveLosParams::default();
+        edge.k1 = MAX_OBSERVER_RATE_TIMES_STEP / edge.max_step_s
+            - edge.max_relative_speed_m_s / edge.lookahead_m;
+        edge.validate().unwrap();
     }
 
     #[test]

@@ -51,7 +51,7 @@ pub(crate) fn surge_reference(
 ) -> SurgeReference {
     let alpha_y_m = alpha_y_m(p, o.theta_y_hat_m_s, d.relative_speed_m_s());
     let e_m = d.ye_m + alpha_y_m;
-    let (num, den) = zeta_t_parts(d, e_m, p.lookahead_m);
+    let (num, den) = zeta_t_parts(d, e_m, p);
     // eq. (35), corrected: xi_t = tan(zeta_t) = num / den while
     // |zeta_t| < 90 deg (den > 0); zeta_t is clamped to +-85 deg.
     let xi_t = if den > 0.0 && num.abs() <= XI_T_MAX * den {
@@ -73,23 +73,51 @@ pub(crate) fn surge_reference(
     }
 }
 
-/// zeta_t = beta_r + atan(e / Delta), eq. (34), with beta_r = atan2(vr, ur)
-/// (0 at rest), is the argument of (ur + i vr)(Delta + i e): returns its
-/// imaginary and real parts (vr Delta + ur e, ur Delta - vr e), so that
+/// zeta_t = beta_r + atan(e / Delta), eq. (34), with beta_r = atan2(vr, ur),
+/// is the argument of (ur + i vr)(Delta + i e): returns its imaginary and
+/// real parts (vr Delta + ur e, ur Delta - vr e), so that
 /// zeta_t = atan2(num, den) and, eq. (35) corrected, tan(zeta_t) = num / den.
-pub(crate) fn zeta_t_parts(d: &Drive, e_m: f64, lookahead_m: f64) -> (f64, f64) {
-    let (ur, vr) = if d.ur_m_s == 0.0 && d.vr_m_s == 0.0 {
+///
+/// Below a relative speed of `epsilon_m_s` (sigma's threshold of eq. (28))
+/// the direction of (ur, vr) is sensor noise, and beta_r is taken as 0:
+/// otherwise ur = +1e-300 and -1e-300 would turn psi_d by pi. Astern
+/// motion above it keeps its true beta_r (pi for pure astern).
+pub(crate) fn zeta_t_parts(d: &Drive, e_m: f64, p: &AdaptiveLosParams) -> (f64, f64) {
+    let (ur, vr) = if d.ur_m_s.hypot(d.vr_m_s) < p.epsilon_m_s {
         (1.0, 0.0)
     } else {
         (d.ur_m_s, d.vr_m_s)
     };
-    (vr * lookahead_m + ur * e_m, ur * lookahead_m - vr * e_m)
+    (vr * p.lookahead_m + ur * e_m, ur * p.lookahead_m - vr * e_m)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::angle::wrap_to_pi;
+
+    /// A relative speed below epsilon has no direction: +-1e-300 m/s (and
+    /// any noise below 1 mm/s) give the same zeta_t, that of rest.
+    #[test]
+    fn a_speed_below_epsilon_gives_the_zeta_t_of_rest() {
+        let p = AdaptiveLosParams::default();
+        let zeta = |ur: f64, vr: f64| {
+            let d = Drive {
+                xe_m: 0.0,
+                ye_m: 5.0,
+                ur_m_s: ur,
+                vr_m_s: vr,
+            };
+            let (num, den) = zeta_t_parts(&d, 5.0, &p);
+            num.atan2(den)
+        };
+        let rest = zeta(0.0, 0.0);
+        for (ur, vr) in [(1e-300, 0.0), (-1e-300, 0.0), (0.0, -5e-4), (-7e-4, 7e-4)] {
+            assert_eq!(zeta(ur, vr), rest, "{ur} {vr}");
+        }
+        // Astern at 1 m/s: beta_r = pi, as the paper's kinematics say.
+        assert!((wrap_to_pi(zeta(-1.0, 0.0) - rest) - std::f64::consts::PI).abs() < 1e-12);
+    }
 
     #[test]
     fn xi_t_max_is_tan_of_zeta_t_max() {
@@ -102,6 +130,10 @@ mod tests {
     #[test]
     fn zeta_t_parts_match_the_direct_formulas() {
         let delta = 50.0;
+        let p = AdaptiveLosParams {
+            lookahead_m: delta,
+            ..AdaptiveLosParams::default()
+        };
         for &(ur, vr) in &[
             (5.0, 0.0),
             (4.0, 1.5),
@@ -118,7 +150,7 @@ mod tests {
                     ur_m_s: ur,
                     vr_m_s: vr,
                 };
-                let (num, den) = zeta_t_parts(&d, e, delta);
+                let (num, den) = zeta_t_parts(&d, e, &p);
                 let beta_r = f64::atan2(vr, ur);
                 let zeta = wrap_to_pi(beta_r + (e / delta).atan());
                 let diff = wrap_to_pi(num.atan2(den) - zeta);
