@@ -144,7 +144,8 @@ impl AdaptiveLosParams {
         let fastest =
             (self.k1 + self.max_relative_speed_m_s / self.lookahead_m).max(rate_floor_per_s(self));
         let limit = MAX_OBSERVER_RATE_TIMES_STEP / self.max_step_s;
-        if !(fastest <= limit) {
+        // (NaN-safe: a NaN rate fails too.)
+        if fastest.is_nan() || fastest > limit {
             return Err(GuidanceError::TooStiff {
                 rate_per_s: fastest,
                 limit_per_s: limit,
