@@ -60,6 +60,36 @@
     # Surge acceleration limit. [m/s^2] range [1e-3, 100]
     surge_accel_max_m_s2: 0.5
 
+    # --- Hull autopilot (vessel_mode otter; read at start) ---
+    # vessel_mode otter: natural frequency of the heading reference model. [rad/s]
+    # range [1e-3, 100] (start-up only)
+    hull_heading_ref_natural_freq_rad_s: 1.0
+    # vessel_mode otter: yaw-rate limit of the heading reference model. [rad/s]
+    # range [1e-3, 10] (start-up only)
+    hull_yaw_rate_max_rad_s: 0.2617993877991494
+    # vessel_mode otter: natural frequency w of the heading PID loop. [rad/s]
+    # range [1e-3, 100] (start-up only)
+    hull_heading_natural_freq_rad_s: 2.0
+    # vessel_mode otter: damping ratio zeta of the heading PID loop.
+    # range [1e-3, 100] (start-up only)
+    hull_heading_damping: 1.0
+    # vessel_mode otter: time constant of the surge reference lag. [s]
+    # range [1e-3, 1e3] (start-up only)
+    hull_surge_time_constant_s: 1.0
+    # vessel_mode otter: limit on the surge reference's rate. [m/s^2]
+    # range [1e-3, 100] (start-up only)
+    hull_surge_accel_max_m_s2: 0.3
+    # vessel_mode otter: natural frequency of the surge PI loop. [rad/s]
+    # range [1e-3, 100] (start-up only)
+    hull_surge_natural_freq_rad_s: 1.0
+    # vessel_mode otter: lowest surge reference followed. [m/s] range [-10, 50]
+    # (start-up only)
+    hull_surge_min_m_s: 0.0
+    # vessel_mode otter: highest surge reference followed (inside the hull's top
+    # speed, so thrust is left for steering). [m/s] range [0.01, 50]
+    # (start-up only)
+    hull_surge_max_m_s: 2.5
+
     # --- Sensor noise (Gaussian, 0 = off) ---
     # Standard deviation of the position noise. [m] range [0, 100]
     position_noise_std_m: 0.0

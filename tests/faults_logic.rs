@@ -538,3 +538,87 @@ fn a_path_longer_than_max_waypoints_is_refused() {
         .unwrap_err();
     assert!(e.to_string().contains("2000 waypoints"), "{e}");
 }
+
+// ------------------------------------------------------ clock and sources
+
+/// With use_sim_time, a /clock that never came or stopped stops the
+/// references with a reason (issue 13, defect 6): input ages are measured
+/// on that clock, so without this check they would never go stale.
+#[test]
+fn a_missing_or_stopped_clock_is_stale_with_a_reason() {
+    let (mut node, t) = warmed_up();
+    let p = PointNed::new(40.0, 42.0);
+    node.on_clock(true, 0, 100.0);
+    let r = feed(&mut node, t + DT, p);
+    assert!(
+        matches!(r, Err(NoStep::ClockStalled { for_s: None })),
+        "{r:?}"
+    );
+    let rep = node.report(t + DT);
+    assert_eq!(rep.level, Level::Stale);
+    assert!(
+        rep.message.contains("no /clock has arrived"),
+        "{}",
+        rep.message
+    );
+    // /clock runs: steering again.
+    node.on_clock(true, 50, 101.0);
+    feed(&mut node, t + 2.0 * DT, p).unwrap();
+    // /clock stops: 1.5 s of wall time without an update.
+    node.on_clock(true, 50, 102.5);
+    let r = feed(&mut node, t + 3.0 * DT, p);
+    assert!(
+        matches!(r, Err(NoStep::ClockStalled { for_s: Some(s) }) if (s - 1.5).abs() < 1e-9),
+        "{r:?}"
+    );
+    let rep = node.report(t + 3.0 * DT);
+    assert_eq!(rep.level, Level::Stale);
+    assert!(
+        rep.message.contains("has not advanced for 1.5 s"),
+        "{}",
+        rep.message
+    );
+    assert_eq!(value(&rep, "clock"), "stalled 1.5 s");
+    // Wall time: no clock check at all.
+    node.on_clock(false, 50, 200.0);
+    feed(&mut node, t + 4.0 * DT, p).unwrap();
+}
+
+/// Two writers on one input are named (issue 13, defect 10) and sequence
+/// gaps counted as transport losses.
+#[test]
+fn two_sources_are_reported_and_losses_counted() {
+    let (mut node, t) = warmed_up();
+    let _ = node.take_events();
+    let (a, b) = ([7u8; 16], [9u8; 16]);
+    for k in 1..=10 {
+        node.on_source(Input::Position, a, k, t + 0.05 * k as f64);
+    }
+    assert!(node.take_events().is_empty());
+    assert_eq!(value(&node.report(t + 0.5), "publishers_position"), "1");
+    node.on_source(Input::Position, b, 1, t + 0.55);
+    assert_eq!(
+        node.take_events(),
+        vec![NodeEvent::SeveralSources {
+            input: Input::Position,
+            writers: 2
+        }]
+    );
+    let rep = node.report(t + 0.6);
+    assert_eq!(rep.level, Level::Warn);
+    assert!(
+        rep.message.contains("2 publishers on position"),
+        "{}",
+        rep.message
+    );
+    assert_eq!(value(&rep, "publishers_position"), "2");
+    // a skips 11-14.
+    node.on_source(Input::Position, a, 15, t + 0.6);
+    assert_eq!(
+        value(&node.report(t + 0.6), "lost_in_transport_position"),
+        "4"
+    );
+    // b stops; a second later the report is about one source again.
+    node.on_source(Input::Position, a, 16, t + 1.8);
+    assert_eq!(value(&node.report(t + 1.8), "publishers_position"), "1");
+}

@@ -162,6 +162,12 @@ impl NodeClock {
         }
     }
 
+    /// `/clock` messages taken so far (a count that stops rising means the
+    /// sim clock stopped).
+    pub fn sim_updates(&self) -> u64 {
+        self.state().updates()
+    }
+
     /// [`NodeClock::now`] in seconds since the epoch.
     pub fn now_secs(&self) -> Option<f64> {
         self.now().map(|t| super::msg::time_to_secs(&t))

@@ -156,6 +156,27 @@ pub fn run_demo(opts: &DemoOptions) -> Result<DemoResult, NodeError> {
         if let Some(u) = s.start.surge_m_s {
             sim_args.extend(p("start_surge_m_s", u));
         }
+        // The scenario's hull autopilot, as offline.
+        let ap = &s.hull_autopilot;
+        for (name, v) in [
+            (
+                "hull_heading_ref_natural_freq_rad_s",
+                ap.heading_ref_natural_freq_rad_s,
+            ),
+            ("hull_yaw_rate_max_rad_s", ap.yaw_rate_max_rad_s),
+            (
+                "hull_heading_natural_freq_rad_s",
+                ap.heading_natural_freq_rad_s,
+            ),
+            ("hull_heading_damping", ap.heading_damping),
+            ("hull_surge_time_constant_s", ap.surge_time_constant_s),
+            ("hull_surge_accel_max_m_s2", ap.surge_accel_max_m_s2),
+            ("hull_surge_natural_freq_rad_s", ap.surge_natural_freq_rad_s),
+            ("hull_surge_min_m_s", ap.surge_min_m_s),
+            ("hull_surge_max_m_s", ap.surge_max_m_s),
+        ] {
+            sim_args.extend(p(name, v));
+        }
     }
     let _children = Children(vec![
         spawn(&opts.exe, "guidance-node", &guidance_args, &guidance_log)?,

@@ -36,6 +36,9 @@ use crate::ros::{shutdown, RosArgs, RosError, RosNode};
 /// What a failed receive reports (ros2-client's error type).
 type ReadError = ros2_client::ReadError;
 
+/// What a receive says about the sample (writer, sequence number).
+type MessageInfo = ros2_client::MessageInfo;
+
 /// What `guidance_node --help` says.
 pub const GUIDANCE_HELP: NodeHelp = NodeHelp {
     binary: "guidance_node",
@@ -408,6 +411,7 @@ fn event_key(e: &NodeEvent) -> LogKey {
         NodeEvent::ResumedAfterGap { .. } => 1,
         NodeEvent::Internal(_) => 2,
         NodeEvent::Resumed { .. } => 3,
+        NodeEvent::SeveralSources { .. } => 4,
     })
 }
 
@@ -589,7 +593,11 @@ async fn guidance_loop(
                     node.log(LogLevel::Error, &format!("use_sim_time: cannot follow /clock: {e}"));
                 }
                 let now = now_s(node);
-                let mut report = lock(core).report(now);
+                let mut report = {
+                    let mut g = lock(core);
+                    g.on_clock(node.use_sim_time(), node.clock().sim_updates(), wall_s());
+                    g.report(now)
+                };
                 report.values.push((
                     "upstream_log_lines_suppressed".to_string(),
                     super::cli::UPSTREAM_SUPPRESSED.load(std::sync::atomic::Ordering::Relaxed).to_string(),
@@ -629,16 +637,27 @@ async fn guidance_loop(
 /// The message of one receive, or `None` when the middleware failed to
 /// deliver it: counted in the diagnostics and logged (rate limited), never
 /// dropped in silence.
-fn received<M, I>(
+fn received<M>(
     node: &RosNode,
     core: &Mutex<GuidanceNode>,
     limiter: &mut RateLimiter<LogKey>,
     wall_s: f64,
     input: Input,
-    msg: Result<(M, I), ReadError>,
+    msg: Result<(M, MessageInfo), ReadError>,
 ) -> Option<M> {
     match msg {
-        Ok((m, _)) => Some(m),
+        Ok((m, info)) => {
+            let now = now_s(node);
+            let mut g = lock(core);
+            g.on_source(
+                input,
+                info.publisher_gid().to_bytes16(),
+                info.sequence_number(),
+                now,
+            );
+            g.on_clock(node.use_sim_time(), node.clock().sim_updates(), wall_s);
+            Some(m)
+        }
         Err(e) => {
             lock(core).on_receive_error(input);
             let v = limiter.check(LogKey::ReceiveError(input), wall_s);

@@ -5,7 +5,7 @@ observed from rclpy. The same route and gains as
 msg_config/scenarios/otter.yaml offline (tests/otter_route.rs).
 
     guidance_node   --ros-args --params-file msg_config/guidance_otter.yaml -p use_sim_time:=true
-    vessel_sim_node --ros-args -p vessel_mode:=otter -p time_scale:=10.0 \\
+    vessel_sim_node --ros-args -p vessel_mode:=otter -p time_scale:=10.0 -p hull_surge_max_m_s:=2.8 \\
         -p current_speed_m_s:=0.4 -p current_direction_deg:=120.0 \\
         -p start_north_m:=-5.0 -p start_east_m:=-5.0 -p start_heading_deg:=0.0 -p start_surge_m_s:=1.0
 """
@@ -50,7 +50,8 @@ def otter_run(session):
     guidance = start_guidance(DOMAIN, "--params-file", str(GUIDANCE_OTTER), "-p", "use_sim_time:=true")
     sim = None
     try:
-        sim_args = ["-p", "vessel_mode:=otter", "-p", "time_scale:=10.0"]
+        # The scenario's hull autopilot caps surge at 2.8 m/s (the default 2.5).
+        sim_args = ["-p", "vessel_mode:=otter", "-p", "time_scale:=10.0", "-p", "hull_surge_max_m_s:=2.8"]
         sim_args += ["-p", f"current_speed_m_s:={CURRENT_SPEED}", "-p", f"current_direction_deg:={CURRENT_DIRECTION_DEG}"]
         for name, value in START.items():
             sim_args += ["-p", f"{name}:={value}"]

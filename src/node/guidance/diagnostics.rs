@@ -119,6 +119,27 @@ impl GuidanceNode {
                 format!("no references: stale {}", stale.join(", ")),
             ));
         }
+        match self.clock_stalled {
+            Some(None) => problems.push((
+                Level::Stale,
+                "no references: use_sim_time is on and no /clock has arrived".to_string(),
+            )),
+            Some(Some(for_s)) => problems.push((
+                Level::Stale,
+                format!("no references: use_sim_time is on and /clock has not advanced for {for_s:.1} s (wall time)"),
+            )),
+            None => {}
+        }
+        let window = self.config.input_timeout_s;
+        for input in Input::ALL {
+            let n = self.sources.active(input, now_s, window);
+            if n > 1 {
+                problems.push((
+                    Level::Warn,
+                    format!("{n} publishers on {input} in the last {window} s: two sources?"),
+                ));
+            }
+        }
         if c.internal > since.internal {
             problems.push((
                 Level::Error,
@@ -313,6 +334,24 @@ impl GuidanceNode {
         }
         kv("source_restarts", c.restarts.to_string());
         kv("gap_resumes", c.gap_resumes.to_string());
+        for input in Input::ALL {
+            kv(
+                &format!("publishers_{input}"),
+                self.sources.active(input, now_s, window).to_string(),
+            );
+            kv(
+                &format!("lost_in_transport_{input}"),
+                self.sources.lost(input).to_string(),
+            );
+        }
+        kv(
+            "clock",
+            match self.clock_stalled {
+                None => "ok".to_string(),
+                Some(None) => "no /clock".to_string(),
+                Some(Some(s)) => format!("stalled {s:.1} s"),
+            },
+        );
         kv("dds_rebuilds", c.dds_rebuilds.to_string());
         kv("internal_errors", c.internal.to_string());
         kv("converged", converged.to_string());

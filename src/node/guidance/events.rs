@@ -9,6 +9,13 @@ use super::Activation;
 pub enum NoStep {
     /// An input has never arrived.
     Waiting(Input),
+    /// `use_sim_time` is on and `/clock` has not advanced for longer than
+    /// `input_timeout_s` of wall time (`None`: never received): input ages
+    /// mean nothing, so nothing is steered.
+    ClockStalled {
+        /// Wall seconds since `/clock` last advanced, if it ever did.
+        for_s: Option<f64>,
+    },
     /// An input is older than `input_timeout_s`.
     Stale {
         /// Which input.
@@ -48,6 +55,13 @@ pub enum NodeEvent {
     },
     /// The law produced a non-finite output and was reset.
     Internal(String),
+    /// More than one writer publishes an input.
+    SeveralSources {
+        /// Which input.
+        input: Input,
+        /// How many writers within `input_timeout_s`.
+        writers: usize,
+    },
     /// The first step after an activation: the particle restarted abeam
     /// the vessel.
     Resumed {
@@ -73,6 +87,10 @@ impl std::fmt::Display for NodeEvent {
             NodeEvent::Resumed { along_m, segment } => write!(
                 f,
                 "activated: particle restarts abeam the vessel, {along_m:.1} m along the path (segment {segment}); learned state kept"
+            ),
+            NodeEvent::SeveralSources { input, writers } => write!(
+                f,
+                "{writers} publishers on {input}: two sources (two sims, a stale navigation stack still running, a bag beside the live feed?); guidance follows every sample, whoever sent it"
             ),
         }
     }

@@ -10,7 +10,8 @@ pub mod diagnostics;
 pub mod events;
 pub mod inputs;
 pub mod nav;
-pub mod water_check;
+pub mod sources;
+mod water_check;
 
 pub use config::{GuidanceConfig, PoseInput, AUTOSTART, LAW, WAYPOINTS, WAYPOINTS_GEO};
 pub use events::{NoStep, NodeEvent};
@@ -26,6 +27,7 @@ use adaptive_los_core::{
 use crate::param::{ParamError, ParamTable, ParamValue};
 use diagnostics::Counters;
 use inputs::{Received, StampVerdict, Stamped, SuspectRun};
+use sources::SourceWatch;
 
 /// Most events kept between two [`GuidanceNode::take_events`] calls.
 const MAX_EVENTS: usize = 16;
@@ -88,6 +90,13 @@ pub struct GuidanceNode {
     steps_at_last_report: (u64, f64),
     /// Is the relative velocity really through the water?
     water: WaterCheck,
+    /// Writers and transport losses of each input.
+    sources: SourceWatch,
+    /// With `use_sim_time`: wall seconds since `/clock` last advanced
+    /// (`Some(None)`: never received); `None`: wall time, or `/clock` fine.
+    clock_stalled: Option<Option<f64>>,
+    /// `/clock` updates seen, and the wall time the count last changed.
+    clock_seen: (u64, f64),
 }
 
 impl GuidanceNode {
@@ -128,6 +137,9 @@ impl GuidanceNode {
             events: Vec::new(),
             steps: 0,
             counters: Counters::default(),
+            sources: SourceWatch::default(),
+            clock_stalled: None,
+            clock_seen: (0, 0.0),
             counters_at_last_report: Counters::default(),
             steps_at_last_report: (0, 0.0),
             water: WaterCheck::default(),
@@ -168,6 +180,40 @@ impl GuidanceNode {
         self.suspect = None;
         self.water.reset();
         self.activation = Activation::Inactive;
+    }
+
+    /// One sample of `input` from the writer `publisher` with its
+    /// `sequence` number, at `now_s`: counts transport losses and notices a
+    /// second source (an event, and a WARN on the diagnostics while it
+    /// lasts).
+    pub fn on_source(&mut self, input: Input, publisher: [u8; 16], sequence: i64, now_s: f64) {
+        let window = self.config.input_timeout_s;
+        if self
+            .sources
+            .on_sample(input, publisher, sequence, now_s, window)
+        {
+            let writers = self.sources.active(input, now_s, window);
+            self.event(NodeEvent::SeveralSources { input, writers });
+        }
+    }
+
+    /// The node clock's health, from the shell: `sim_time` (use_sim_time
+    /// on), how many `/clock` messages arrived so far, and the wall time.
+    /// With sim time, a `/clock` that never came or stopped for longer than
+    /// `input_timeout_s` of wall time stops the references (input ages are
+    /// measured on that clock, so they would never go stale).
+    pub fn on_clock(&mut self, sim_time: bool, updates: u64, wall_s: f64) {
+        if updates != self.clock_seen.0 {
+            self.clock_seen = (updates, wall_s);
+        }
+        self.clock_stalled = if !sim_time {
+            None
+        } else if updates == 0 {
+            Some(None)
+        } else {
+            let for_s = wall_s - self.clock_seen.1;
+            (for_s > self.config.input_timeout_s).then_some(Some(for_s))
+        };
     }
 
     /// The shell rebuilt its DDS side after it died (reported on the
@@ -407,6 +453,9 @@ impl GuidanceNode {
         }
         self.record_position(position_ned, now_s);
 
+        if let Some(for_s) = self.clock_stalled {
+            return Err(NoStep::ClockStalled { for_s });
+        }
         let heading_rad = self.fresh(self.heading, Input::Heading, now_s)?;
         let v = self.fresh(self.velocity, Input::RelativeVelocity, now_s)?;
         let meas = Measurement {

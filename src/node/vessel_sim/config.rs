@@ -38,6 +38,8 @@ pub struct SimConfig {
     pub hull: Option<HullParams>,
     /// Autopilot response.
     pub autopilot: AutopilotParams,
+    /// The hull's own autopilot (`vessel_mode` otter).
+    pub hull_autopilot: HullAutopilotParams,
     /// Standard deviations of the sensor noise: position (m), heading (rad),
     /// relative velocity (m/s). Zero turns noise off.
     pub noise_std: [f64; 3],
@@ -67,6 +69,7 @@ impl Default for SimConfig {
             vessel_file: String::new(),
             hull: None,
             autopilot: AutopilotParams::default(),
+            hull_autopilot: HullAutopilotParams::default(),
             noise_std: [0.0; 3],
             noise_seed: 1,
             wait_for_guidance_s: 10.0,
@@ -237,6 +240,79 @@ static SPECS: &[ParamSpec<SimConfig>] = &[
         |c| &mut c.autopilot.surge_accel_max_m_s2,
     ),
     Spec::double(
+        "hull_heading_ref_natural_freq_rad_s",
+        "rad/s",
+        "vessel_mode otter: natural frequency of the heading reference model.",
+        Range::float(1e-3, 100.0),
+        |c| &mut c.hull_autopilot.heading_ref_natural_freq_rad_s,
+    )
+    .start_only()
+    .first_of("Hull autopilot (vessel_mode otter; read at start)"),
+    Spec::double(
+        "hull_yaw_rate_max_rad_s",
+        "rad/s",
+        "vessel_mode otter: yaw-rate limit of the heading reference model.",
+        Range::float(1e-3, 10.0),
+        |c| &mut c.hull_autopilot.yaw_rate_max_rad_s,
+    )
+    .start_only(),
+    Spec::double(
+        "hull_heading_natural_freq_rad_s",
+        "rad/s",
+        "vessel_mode otter: natural frequency w of the heading PID loop.",
+        Range::float(1e-3, 100.0),
+        |c| &mut c.hull_autopilot.heading_natural_freq_rad_s,
+    )
+    .start_only(),
+    Spec::double(
+        "hull_heading_damping",
+        "",
+        "vessel_mode otter: damping ratio zeta of the heading PID loop.",
+        Range::float(1e-3, 100.0),
+        |c| &mut c.hull_autopilot.heading_damping,
+    )
+    .start_only(),
+    Spec::double(
+        "hull_surge_time_constant_s",
+        "s",
+        "vessel_mode otter: time constant of the surge reference lag.",
+        Range::float(1e-3, 1000.0),
+        |c| &mut c.hull_autopilot.surge_time_constant_s,
+    )
+    .start_only(),
+    Spec::double(
+        "hull_surge_accel_max_m_s2",
+        "m/s^2",
+        "vessel_mode otter: limit on the surge reference's rate.",
+        Range::float(1e-3, 100.0),
+        |c| &mut c.hull_autopilot.surge_accel_max_m_s2,
+    )
+    .start_only(),
+    Spec::double(
+        "hull_surge_natural_freq_rad_s",
+        "rad/s",
+        "vessel_mode otter: natural frequency of the surge PI loop.",
+        Range::float(1e-3, 100.0),
+        |c| &mut c.hull_autopilot.surge_natural_freq_rad_s,
+    )
+    .start_only(),
+    Spec::double(
+        "hull_surge_min_m_s",
+        "m/s",
+        "vessel_mode otter: lowest surge reference followed.",
+        Range::float(-10.0, 50.0),
+        |c| &mut c.hull_autopilot.surge_min_m_s,
+    )
+    .start_only(),
+    Spec::double(
+        "hull_surge_max_m_s",
+        "m/s",
+        "vessel_mode otter: highest surge reference followed (inside the hull's top speed, so thrust is left for steering).",
+        Range::float(0.01, 50.0),
+        |c| &mut c.hull_autopilot.surge_max_m_s,
+    )
+    .start_only(),
+    Spec::double(
         "position_noise_std_m",
         "m",
         "Standard deviation of the position noise.",
@@ -402,13 +478,13 @@ impl SimConfig {
     }
 
     /// The hull of the `otter` mode (`hull`, or the built-in Otter) with
-    /// the default hull autopilot, at rest.
+    /// `hull_autopilot`, at rest.
     ///
     /// # Errors
     /// An invalid hull.
     pub fn hull_sim(&self) -> Result<HullSim, ParamError> {
         let hull = self.hull.clone().unwrap_or_else(otter);
-        HullSim::new(hull, HullAutopilotParams::default())
+        HullSim::new(hull, self.hull_autopilot)
             .map_err(|e| ParamError::Invalid(format!("hull: {e}")))
     }
 
