@@ -121,7 +121,11 @@ def test_describe_parameters_gives_description_unit_range_and_read_only(guidance
         assert "not implemented" not in d.description
         assert d.read_only == read_only, name
         if rng is None:
-            assert not d.floating_point_range, name
+            assert not d.floating_point_range and not d.integer_range, name
+        elif d.type == ParameterType.PARAMETER_INTEGER:
+            (r,) = d.integer_range
+            assert (r.from_value, r.to_value) == tuple(int(x) for x in rng), name
+            with_range += 1
         else:
             (r,) = d.floating_point_range
             assert (r.from_value, r.to_value) == pytest.approx(rng, rel=1e-12), name
