@@ -622,3 +622,36 @@ fn two_sources_are_reported_and_losses_counted() {
     node.on_source(Input::Position, a, 16, t + 1.8);
     assert_eq!(value(&node.report(t + 1.8), "publishers_position"), "1");
 }
+
+/// A 1 Hz source (a GNSS fix) is judged as fairly as a 20 Hz one: its
+/// restart is believed on the third fix (2 s later), a single bad fix
+/// changes nothing.
+#[test]
+fn a_one_hertz_source_restart_is_detected_and_a_glitch_ignored() {
+    let mut node = GuidanceNode::new(GuidanceConfig::default()).unwrap();
+    let p = |t: f64| PointNed::new(-3.0 + 4.0 * t, 2.0 + 4.0 * t);
+    for k in 0..60 {
+        let t = 1000.0 + k as f64;
+        feed(&mut node, t, p(t - 1000.0)).unwrap();
+    }
+    let _ = node.take_events();
+    // A glitch to sec = 0 among good fixes.
+    let now = 1060.0;
+    node.on_heading(0.0, now).unwrap();
+    node.on_velocity(vel(5.0, 0.0), now).unwrap();
+    assert!(node.on_position(0.3, p(60.0), now).is_err());
+    feed(&mut node, 1061.0, p(61.0)).unwrap();
+    assert!(node.take_events().is_empty());
+    // The source restarts at 0 and runs on at 1 Hz, on the node clock's pace.
+    for k in 0..3 {
+        let now = 1062.0 + k as f64;
+        node.on_heading(0.0, now).unwrap();
+        node.on_velocity(vel(5.0, 0.0), now).unwrap();
+        let r = node.on_position(k as f64, p(0.0), now);
+        assert_eq!(r.is_ok(), k == 2, "fix {k}: {r:?}");
+    }
+    assert!(matches!(
+        node.take_events().as_slice(),
+        [NodeEvent::SourceRestarted { .. }]
+    ));
+}

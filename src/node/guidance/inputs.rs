@@ -253,10 +253,12 @@ pub(super) enum StampVerdict {
 /// samples at 20 Hz, far above transport jitter.
 pub const SUSPECT_AHEAD_S: f64 = 0.5;
 
-/// A stamp far back (a restart) or far ahead (a gap) is believed once this
-/// many consecutive positions agree on it (each after the previous, less
-/// than [`SUSPECT_AHEAD_S`] apart): 0.1 s at 20 Hz, and no single outlier,
-/// nor two, ever restarts guidance or wipes the learned current.
+/// A stamp far back (a restart) or far ahead (a clock jump) is believed
+/// once this many consecutive positions agree on it (each after the
+/// previous by what the node clock saw pass, within [`SUSPECT_AHEAD_S`],
+/// so a 1 Hz fix counts as well as a 50 Hz one): 0.1 s at 20 Hz, 2 s at
+/// 1 Hz, and no single outlier, nor two, ever restarts guidance or wipes
+/// the learned current.
 pub const STAMP_CONFIRMATIONS: u32 = 3;
 
 /// Classifies `stamp_s` (arriving at `now_s`) against the last stepped
@@ -312,31 +314,36 @@ pub(super) struct SuspectRun {
     pub back: bool,
     /// The latest stamp of the run, s.
     pub last_stamp_s: f64,
+    /// When it arrived on the node clock, s.
+    pub last_at_s: f64,
     /// How many positions agree so far.
     pub count: u32,
 }
 
 impl SuspectRun {
-    /// The run after one more suspect stamp: continued if it follows the
-    /// latest one closely, else a new run.
-    pub fn extend(run: Option<SuspectRun>, back: bool, stamp_s: f64) -> SuspectRun {
+    /// The run after one more suspect stamp (arriving at `now_s`):
+    /// continued if it follows the latest one as the node clock did, else
+    /// a new run.
+    pub fn extend(run: Option<SuspectRun>, back: bool, stamp_s: f64, now_s: f64) -> SuspectRun {
+        let start = SuspectRun {
+            back,
+            last_stamp_s: stamp_s,
+            last_at_s: now_s,
+            count: 1,
+        };
         match run {
             Some(r)
                 if r.back == back
                     && stamp_s > r.last_stamp_s
-                    && stamp_s - r.last_stamp_s <= SUSPECT_AHEAD_S =>
+                    && ((stamp_s - r.last_stamp_s) - (now_s - r.last_at_s)).abs()
+                        <= SUSPECT_AHEAD_S =>
             {
                 SuspectRun {
-                    back,
-                    last_stamp_s: stamp_s,
                     count: r.count + 1,
+                    ..start
                 }
             }
-            _ => SuspectRun {
-                back,
-                last_stamp_s: stamp_s,
-                count: 1,
-            },
+            _ => start,
         }
     }
 

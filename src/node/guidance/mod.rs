@@ -428,7 +428,7 @@ impl GuidanceNode {
                 StampVerdict::Drop(d) => return Err(self.drop_input(d)),
             };
             if let Some(back) = far_back {
-                let run = SuspectRun::extend(self.suspect, back, stamp_s);
+                let run = SuspectRun::extend(self.suspect, back, stamp_s, now_s);
                 if !run.confirmed() {
                     self.suspect = Some(run);
                     return Err(self.drop_input(run.held(stamp_s, prev.stamp_s)));
