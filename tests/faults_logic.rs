@@ -564,24 +564,38 @@ fn a_missing_or_stopped_clock_is_stale_with_a_reason() {
     // /clock runs: steering again.
     node.on_clock(true, 50, 101.0);
     feed(&mut node, t + 2.0 * DT, p).unwrap();
-    // /clock stops: 1.5 s of wall time without an update.
+    // /clock stops (1.5 s of wall time without an update) while every
+    // input keeps coming (a lockstep harness holding the clock): steering
+    // on, inputs aged on the wall clock, a WARN.
     node.on_clock(true, 50, 102.5);
-    let r = feed(&mut node, t + 3.0 * DT, p);
-    assert!(
-        matches!(r, Err(NoStep::ClockStalled { for_s: Some(s) }) if (s - 1.5).abs() < 1e-9),
-        "{r:?}"
-    );
+    feed(&mut node, t + 3.0 * DT, p).unwrap();
     let rep = node.report(t + 3.0 * DT);
-    assert_eq!(rep.level, Level::Stale);
+    assert_eq!(rep.level, Level::Warn, "{}", rep.message);
     assert!(
         rep.message.contains("has not advanced for 1.5 s"),
         "{}",
         rep.message
     );
     assert_eq!(value(&rep, "clock"), "stalled 1.5 s");
+    // ... and heading and velocity stop too (the position goes on): they
+    // are 1.2 s old on the wall clock, fresh on the frozen sim clock.
+    node.on_clock(true, 50, 103.7);
+    let r = node.on_position(t + 4.0 * DT, p, t + 3.0 * DT);
+    assert!(
+        matches!(r, Err(NoStep::ClockStalled { for_s: Some(s) }) if (s - 2.7).abs() < 1e-9),
+        "{r:?}"
+    );
+    let rep = node.report(t + 3.0 * DT);
+    assert_eq!(rep.level, Level::Stale);
+    assert!(
+        rep.message
+            .contains("inputs stopped: heading (1.2 s old on the wall clock), relative_velocity"),
+        "{}",
+        rep.message
+    );
     // Wall time: no clock check at all.
     node.on_clock(false, 50, 200.0);
-    feed(&mut node, t + 4.0 * DT, p).unwrap();
+    feed(&mut node, t + 5.0 * DT, p).unwrap();
 }
 
 /// Two writers on one input are named (issue 13, defect 10) and sequence

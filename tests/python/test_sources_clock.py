@@ -3,8 +3,10 @@ observed from rclpy as a vessel stack would:
 
 - two vessel_sim_nodes publishing the same topics: the guidance node names
   the two publishers on /diagnostics and /rosout;
-- use_sim_time with no /clock, or a /clock that stops while the inputs keep
-  coming: STALE with the reason, and no references.
+- use_sim_time with no /clock: STALE, no references; a /clock that stops
+  while every input keeps coming (a paused simulation driven step by step):
+  WARN, inputs aged on the wall clock; and once heading and velocity stop
+  too: STALE with the reason, no references.
 """
 
 import time
@@ -92,6 +94,7 @@ def test_use_sim_time_without_or_with_a_stopped_clock_is_stale(session):
     clock = node.create_publisher(Clock, "/clock", 10)
     guidance = start_guidance(DOMAIN, "-p", "use_sim_time:=true")
     t = [100.0]
+    only_position = [False]
 
     def send(with_clock):
         t[0] += 0.05
@@ -100,14 +103,15 @@ def test_use_sim_time_without_or_with_a_stopped_clock_is_stale(session):
             c = Clock()
             c.clock.sec, c.clock.nanosec = sec, nsec
             clock.publish(c)
-        h = Float64()
-        h.data = 0.5
-        hdg.publish(h)
-        v = TwistStamped()
-        v.header.stamp.sec, v.header.stamp.nanosec = sec, nsec
-        v.header.frame_id = "base_link_frd"
-        v.twist.linear.x = 5.0
-        vel.publish(v)
+        if not only_position[0]:
+            h = Float64()
+            h.data = 0.5
+            hdg.publish(h)
+            v = TwistStamped()
+            v.header.stamp.sec, v.header.stamp.nanosec = sec, nsec
+            v.header.frame_id = "base_link_frd"
+            v.twist.linear.x = 5.0
+            vel.publish(v)
         p = PointStamped()
         p.header.stamp.sec, p.header.stamp.nanosec = sec, nsec
         p.header.frame_id = "ned"
@@ -132,22 +136,33 @@ def test_use_sim_time_without_or_with_a_stopped_clock_is_stale(session):
         session.spin_until(
             lambda: diag_values(diags.guidance()).get("clock") == "ok", timeout=5.0, what="clock ok"
         )
-        # /clock stops, inputs go on: STALE within about 2 s, references stop.
+        # /clock stops while every input keeps coming (a paused simulation
+        # driven step by step, a lockstep harness): WARN, inputs aged on
+        # the wall clock, references go on.
+        run(2.5, with_clock=False)
+        g = diags.guidance()
+        assert g.level == b"\x01" and "/clock has not advanced" in g.message, (g.level, g.message)
+        n_paused = out.count["heading_ref"]
+        run(1.0, with_clock=False)
+        assert out.count["heading_ref"] > n_paused + 5
+        # ... and then heading and velocity stop too, positions go on: STALE
+        # with the reason, no references (issue 13, defect 6).
         stopped = time.monotonic()
-        n_before = out.count["heading_ref"]
+        only_position[0] = True
         session.spin_until(
-            lambda: (send(False) or True) and "has not advanced" in diags.guidance().message,
+            lambda: (send(False) or True) and "inputs stopped" in diags.guidance().message,
             timeout=5.0,
-            what="STALE naming the stopped /clock",
+            what="STALE naming the stopped inputs",
         )
         noticed = time.monotonic() - stopped
         n_stale = out.count["heading_ref"]
         run(1.0, with_clock=False)
         print(
-            f"/clock stopped: STALE after {noticed:.2f} s ({diags.guidance().message}); "
-            f"{n_stale - n_before} references meanwhile, {out.count['heading_ref'] - n_stale} after"
+            f"/clock and heading/velocity stopped: STALE after {noticed:.2f} s ({diags.guidance().message}); "
+            f"{out.count['heading_ref'] - n_stale} references after"
         )
-        assert noticed < 3.0
+        assert diags.guidance().level == b"\x03"
+        assert noticed < 3.5
         assert out.count["heading_ref"] == n_stale
     finally:
         guidance.stop()

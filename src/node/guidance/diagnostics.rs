@@ -124,10 +124,35 @@ impl GuidanceNode {
                 Level::Stale,
                 "no references: use_sim_time is on and no /clock has arrived".to_string(),
             )),
-            Some(Some(for_s)) => problems.push((
-                Level::Stale,
-                format!("no references: use_sim_time is on and /clock has not advanced for {for_s:.1} s (wall time)"),
-            )),
+            Some(Some(for_s)) => {
+                let wall_now = self.clock_seen.2;
+                let wall_stale: Vec<String> = [
+                    (Input::Position, self.position.map(|r| r.wall_s)),
+                    (Input::Heading, self.heading.map(|r| r.wall_s)),
+                    (Input::RelativeVelocity, self.velocity.map(|r| r.wall_s)),
+                ]
+                .iter()
+                .filter_map(|(n, w)| {
+                    w.map(|w| wall_now - w)
+                        .filter(|a| *a > timeout)
+                        .map(|a| format!("{n} ({a:.1} s old on the wall clock)"))
+                })
+                .collect();
+                problems.push(if wall_stale.is_empty() {
+                    (
+                        Level::Warn,
+                        format!("use_sim_time is on and /clock has not advanced for {for_s:.1} s (wall time): a paused simulation? inputs are aged on the wall clock meanwhile"),
+                    )
+                } else {
+                    (
+                        Level::Stale,
+                        format!(
+                            "no references: use_sim_time is on, /clock has not advanced for {for_s:.1} s (wall time) and inputs stopped: {}",
+                            wall_stale.join(", ")
+                        ),
+                    )
+                });
+            }
             None => {}
         }
         let window = self.config.input_timeout_s;
@@ -232,9 +257,12 @@ impl GuidanceNode {
                     .to_string(),
             ));
         }
-        // The "waiting for" entry is the one problem above OK.
+        // Waiting for inputs (or for the first /clock) that never came yet
+        // are the only problems above OK: how every start begins.
+        let waiting = usize::from(!missing.is_empty())
+            + usize::from(matches!(self.clock_stalled, Some(None)));
         let only_waiting =
-            !missing.is_empty() && problems.iter().filter(|(l, _)| *l != Level::Ok).count() == 1;
+            waiting > 0 && problems.iter().filter(|(l, _)| *l != Level::Ok).count() == waiting;
         let (level, message) = match problems.iter().map(|(l, _)| *l).max() {
             Some(level) => (
                 level,

@@ -9,9 +9,9 @@ use super::Activation;
 pub enum NoStep {
     /// An input has never arrived.
     Waiting(Input),
-    /// `use_sim_time` is on and `/clock` has not advanced for longer than
-    /// `input_timeout_s` of wall time (`None`: never received): input ages
-    /// mean nothing, so nothing is steered.
+    /// `use_sim_time` is on and no `/clock` has arrived (`None`), or it has
+    /// not advanced for `for_s` of wall time and an input is older than
+    /// `input_timeout_s` on the wall clock: nothing is steered.
     ClockStalled {
         /// Wall seconds since `/clock` last advanced, if it ever did.
         for_s: Option<f64>,

@@ -143,6 +143,9 @@ pub const FROZEN_POSITION_MIN_SPEED_M_S: f64 = 0.5;
 pub(super) struct Received<T> {
     pub value: T,
     pub at_s: f64,
+    /// Wall time of arrival as the shell last told it (`on_clock`), s:
+    /// inputs age on it while a sim clock is stalled.
+    pub wall_s: f64,
 }
 
 /// Stamp and arrival time (node clock) of a position message, s.

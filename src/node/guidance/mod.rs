@@ -95,8 +95,9 @@ pub struct GuidanceNode {
     /// With `use_sim_time`: wall seconds since `/clock` last advanced
     /// (`Some(None)`: never received); `None`: wall time, or `/clock` fine.
     clock_stalled: Option<Option<f64>>,
-    /// `/clock` updates seen, and the wall time the count last changed.
-    clock_seen: (u64, f64),
+    /// `/clock` updates seen, the wall time the count last changed, and
+    /// the latest wall time the shell gave.
+    clock_seen: (u64, f64, f64),
 }
 
 impl GuidanceNode {
@@ -139,7 +140,7 @@ impl GuidanceNode {
             counters: Counters::default(),
             sources: SourceWatch::default(),
             clock_stalled: None,
-            clock_seen: (0, 0.0),
+            clock_seen: (0, 0.0, 0.0),
             counters_at_last_report: Counters::default(),
             steps_at_last_report: (0, 0.0),
             water: WaterCheck::default(),
@@ -199,13 +200,17 @@ impl GuidanceNode {
 
     /// The node clock's health, from the shell: `sim_time` (use_sim_time
     /// on), how many `/clock` messages arrived so far, and the wall time.
-    /// With sim time, a `/clock` that never came or stopped for longer than
-    /// `input_timeout_s` of wall time stops the references (input ages are
-    /// measured on that clock, so they would never go stale).
+    /// With sim time, inputs age on that clock, so a `/clock` that stopped
+    /// would keep them fresh forever: once it has not advanced for
+    /// `input_timeout_s` of wall time, inputs must be fresh on the wall
+    /// clock as well (a lockstep harness that holds the clock while it
+    /// feeds every input still steers; a stack whose heading stopped does
+    /// not). A `/clock` that never came stops the references.
     pub fn on_clock(&mut self, sim_time: bool, updates: u64, wall_s: f64) {
         if updates != self.clock_seen.0 {
-            self.clock_seen = (updates, wall_s);
+            self.clock_seen = (updates, wall_s, wall_s);
         }
+        self.clock_seen.2 = wall_s;
         self.clock_stalled = if !sim_time {
             None
         } else if updates == 0 {
@@ -312,6 +317,7 @@ impl GuidanceNode {
         self.heading = Some(Received {
             value: heading_rad,
             at_s: now_s,
+            wall_s: self.clock_seen.2,
         });
         Ok(())
     }
@@ -327,6 +333,7 @@ impl GuidanceNode {
         self.velocity = Some(Received {
             value: v,
             at_s: now_s,
+            wall_s: self.clock_seen.2,
         });
         Ok(())
     }
@@ -371,6 +378,14 @@ impl GuidanceNode {
                 input: which,
                 age_s,
             });
+        }
+        if let Some(Some(stalled_s)) = self.clock_stalled {
+            let wall_age_s = self.clock_seen.2 - r.wall_s;
+            if wall_age_s > self.config.input_timeout_s {
+                return Err(NoStep::ClockStalled {
+                    for_s: Some(stalled_s),
+                });
+            }
         }
         Ok(r.value)
     }
@@ -453,8 +468,8 @@ impl GuidanceNode {
         }
         self.record_position(position_ned, now_s);
 
-        if let Some(for_s) = self.clock_stalled {
-            return Err(NoStep::ClockStalled { for_s });
+        if let Some(None) = self.clock_stalled {
+            return Err(NoStep::ClockStalled { for_s: None });
         }
         let heading_rad = self.fresh(self.heading, Input::Heading, now_s)?;
         let v = self.fresh(self.velocity, Input::RelativeVelocity, now_s)?;
@@ -543,6 +558,7 @@ impl GuidanceNode {
         self.position = Some(Received {
             value: position_ned,
             at_s: now_s,
+            wall_s: self.clock_seen.2,
         });
     }
 
