@@ -460,7 +460,6 @@ impl GuidanceNode {
                     self.law.reset();
                     self.law_started = false;
                     self.last_step = None;
-                    self.suspect = None;
                     self.water.reset();
                 }
                 // Far ahead and confirmed: a gap, stepped over below.

@@ -294,39 +294,31 @@ fn draw_sideslip<DB: DrawingBackend>(
     let Some(first) = runs.first() else {
         return Err("no runs".into());
     };
-    let ye_curves: Vec<Curve<'_>> = runs
-        .iter()
-        .map(|r| {
-            Curve::solid(
-                r.stats.variant.label(),
-                &r.trace.ye_m,
-                variant_color(r.stats.variant),
-            )
-        })
-        .collect();
+    // One curve per variant of the field `pick` of its trace.
+    let curves = |pick: fn(&SideslipRun) -> &[f64]| -> Vec<Curve<'_>> {
+        runs.iter()
+            .map(|r| {
+                Curve::solid(
+                    r.stats.variant.label(),
+                    pick(r),
+                    variant_color(r.stats.variant),
+                )
+            })
+            .collect()
+    };
     time_panel(
         &ye,
         "Cross-track error ye",
         "m",
         &first.trace.t_s,
-        &ye_curves,
+        &curves(|r| &r.trace.ye_m),
     )?;
-    let beta_curves: Vec<Curve<'_>> = runs
-        .iter()
-        .map(|r| {
-            Curve::solid(
-                r.stats.variant.label(),
-                &r.trace.beta_r_deg,
-                variant_color(r.stats.variant),
-            )
-        })
-        .collect();
     time_panel(
         &beta,
         "Relative sideslip beta_r = atan2(vr, ur)",
         "deg",
         &first.trace.t_s,
-        &beta_curves,
+        &curves(|r| &r.trace.beta_r_deg),
     )
 }
 
