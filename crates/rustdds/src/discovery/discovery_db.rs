@@ -43,6 +43,10 @@ use crate::{discovery::secure_discovery::AuthenticationStatus, security::Endpoin
 const DEFAULT_PARTICIPANT_LEASE_DURATION: Duration = Duration::from_secs(60);
 
 // How much longer to wait than lease duration before pronouncing lost.
+// PATCH(attic-bound): timed-out participants whose endpoints are kept in
+// case they come back.
+const ATTIC_MAX_PARTICIPANTS: usize = 64;
+
 const PARTICIPANT_LEASE_DURATION_TOLERANCE: Duration = Duration::from_secs(0);
 
 // TODO: Let DiscoveryDB itself become thread-safe and support smaller-scope
@@ -69,6 +73,8 @@ pub(crate) struct DiscoveryDB {
   // was lost due to time-out. If we have a
   external_topic_readers_attic: BTreeMap<GUID, DiscoveredReaderData>,
   external_topic_writers_attic: BTreeMap<GUID, DiscoveredWriterData>,
+  // PATCH(attic-bound): participants in the attic, oldest first.
+  attic_order: std::collections::VecDeque<GuidPrefix>,
 
   // Database of topic updates:
   // Outer level key is topic name
@@ -137,6 +143,7 @@ impl DiscoveryDB {
       external_topic_writers: BTreeMap::new(),
       external_topic_readers_attic: BTreeMap::new(),
       external_topic_writers_attic: BTreeMap::new(),
+      attic_order: std::collections::VecDeque::new(),
       topics: BTreeMap::new(),
       topic_updated_sender,
       participant_status_sender,
@@ -194,6 +201,7 @@ impl DiscoveryDB {
         &mut self.external_topic_writers_attic,
         &mut self.external_topic_writers,
       );
+      self.attic_order.retain(|p| *p != guid.prefix); // PATCH(attic-bound)
     }
 
     // In any case:
@@ -247,7 +255,32 @@ impl DiscoveryDB {
         &mut self.external_topic_writers,
         &mut self.external_topic_writers_attic,
       );
+      // PATCH(attic-bound): the attic used to keep every participant that
+      // ever timed out; keep the most recent ATTIC_MAX_PARTICIPANTS.
+      self.attic_order.retain(|p| *p != guid_prefix);
+      self.attic_order.push_back(guid_prefix);
+      while self.attic_order.len() > ATTIC_MAX_PARTICIPANTS {
+        if let Some(oldest) = self.attic_order.pop_front() {
+          let kept = |g: &GUID| g.prefix != oldest;
+          self.external_topic_readers_attic.retain(|g, _| kept(g));
+          self.external_topic_writers_attic.retain(|g, _| kept(g));
+        }
+      }
     }
+    // PATCH(topic-data-of-lost-participants): the topic data each endpoint
+    // announced used to stay in `topics` for as long as the topic had any
+    // other reader or writer (about 17 kB per ROS 2 participant that joined
+    // and left, without bound).
+    self.forget_topic_data(|g| g.prefix == guid_prefix);
+  }
+
+  /// Removes the topic data announced by the endpoints `is_gone` selects,
+  /// and the topics no one announces any more.
+  fn forget_topic_data(&mut self, is_gone: impl Fn(&GUID) -> bool) {
+    for announcers in self.topics.values_mut() {
+      announcers.retain(|g, _| !is_gone(g));
+    }
+    self.topics.retain(|_, announcers| !announcers.is_empty());
   }
 
   pub fn find_participant_proxy(
@@ -273,6 +306,8 @@ impl DiscoveryDB {
   pub fn remove_topic_reader(&mut self, guid: GUID) {
     info!("remove_topic_reader {guid:?}");
     self.external_topic_readers.remove(&guid);
+    // PATCH(topic-data-of-lost-participants)
+    self.forget_topic_data(|g| *g == guid);
   }
 
   #[cfg(feature = "security")]
@@ -300,6 +335,8 @@ impl DiscoveryDB {
 
   pub fn remove_topic_writer(&mut self, guid: GUID) {
     self.external_topic_writers.remove(&guid);
+    // PATCH(topic-data-of-lost-participants)
+    self.forget_topic_data(|g| *g == guid);
   }
 
   // Delete participant proxies, if we have not heard of them within
