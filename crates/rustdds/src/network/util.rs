@@ -556,3 +556,34 @@ mod tests {
       .all(|l| SocketAddr::from(*l).ip().is_loopback()));
   }
 }
+
+// PATCH(loopback-bind): with discovery confined to loopback (`only_networks`
+// all loopback addresses), bind the sockets to loopback too. Before, every
+// listener and the unicast sender were bound to 0.0.0.0, so a datagram sent
+// to the host's external address on a DDS port reached the participant.
+
+/// True when `only_networks` names addresses and all of them are loopback.
+pub fn is_loopback_only(only_networks: Option<&[IpAddr]>) -> bool {
+  only_networks.is_some_and(|n| !n.is_empty() && n.iter().all(IpAddr::is_loopback))
+}
+
+/// Address to bind a unicast socket to.
+pub fn unicast_bind_host(only_networks: Option<&[IpAddr]>) -> &'static str {
+  if is_loopback_only(only_networks) {
+    "127.0.0.1"
+  } else {
+    "0.0.0.0"
+  }
+}
+
+/// Address to bind a multicast listener of `group` to: on loopback-only
+/// participants the group itself, so that the socket takes datagrams sent to
+/// the group (joined on loopback only) and no unicast datagram from any
+/// interface. Windows cannot bind to a multicast address.
+pub fn multicast_bind_host(only_networks: Option<&[IpAddr]>, group: Ipv4Addr) -> String {
+  if is_loopback_only(only_networks) && !cfg!(windows) {
+    group.to_string()
+  } else {
+    "0.0.0.0".to_string()
+  }
+}
