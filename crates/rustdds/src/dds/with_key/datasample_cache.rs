@@ -519,6 +519,7 @@ where
     }
 
     self.mark_instances_viewed(&instance_generations);
+    self.reclaim_taken(keys); // PATCH(reclaim-disposed-instances)
     result
   }
 
@@ -595,7 +596,26 @@ where
     }
 
     self.mark_instances_viewed(&instance_generations);
+    self.reclaim_taken(keys); // PATCH(reclaim-disposed-instances)
     result
+  }
+
+  // PATCH(reclaim-disposed-instances): taking a sample left its timestamp in
+  // the instance's sample set, and an instance was never removed, so a reader
+  // of a keyed topic kept one record per instance it ever saw: the SEDP
+  // readers about 3 kB per ROS 2 participant that joined and left. Now a taken
+  // sample leaves its instance, and an instance that is not alive and holds
+  // no sample is reclaimed, as DDS lets a reader do (a later sample for the
+  // key starts a new instance).
+  fn reclaim_taken(&mut self, keys: &[(Timestamp, D::K)]) {
+    for (ts, key) in keys {
+      if let Some(imd) = self.instance_map.get_mut(key) {
+        imd.instance_samples.remove(ts);
+        if imd.instance_samples.is_empty() && imd.instance_state != InstanceState::Alive {
+          self.instance_map.remove(key);
+        }
+      }
+    }
   }
 
   pub(in crate::dds::with_key) fn next_key(&self, key: &D::K) -> Option<D::K> {

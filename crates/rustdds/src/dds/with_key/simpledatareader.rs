@@ -54,7 +54,7 @@ pub(crate) struct ReadState<K: Key> {
   /// hash_to_key_map is used for decoding received key hashes back to original
   /// key values. This is needed when we receive a dispose message via hash
   /// only.
-  hash_to_key_map: BTreeMap<KeyHash, K>, // TODO: garbage collect this somehow
+  hash_to_key_map: BTreeMap<KeyHash, K>, // PATCH(forget-disposed-key-hashes)
 }
 
 impl<K: Key> ReadState<K> {
@@ -218,11 +218,18 @@ where
     hash_to_key_map: &mut BTreeMap<KeyHash, D::K>,
     deserialized: &Sample<D, D::K>,
   ) {
-    let instance_key = match deserialized {
-      Sample::Value(d) => d.key(),
-      Sample::Dispose(k) => k.clone(),
-    };
-    hash_to_key_map.insert(instance_key.hash_key(false), instance_key);
+    match deserialized {
+      Sample::Value(d) => {
+        let key = d.key();
+        hash_to_key_map.insert(key.hash_key(false), key);
+      }
+      // PATCH(forget-disposed-key-hashes): the map kept every key it ever
+      // saw (about 0.9 kB per ROS 2 participant that joined and left, in the
+      // SEDP readers). A disposed instance needs its hash no more.
+      Sample::Dispose(k) => {
+        hash_to_key_map.remove(&k.hash_key(false));
+      }
+    }
   }
 
   fn deserialize_with<S>(
@@ -306,13 +313,10 @@ where
 
       DDSData::DisposeByKeyHash { key_hash, .. } => {
         // The cache should know hash -> key mapping even if the sample
-        // has been disposed or .take()n
-        if let Some(key) = hash_to_key_map.get(&key_hash) {
-          Ok(DeserializedCacheChange::new(
-            timestamp,
-            cc,
-            Sample::Dispose(key.clone()),
-          ))
+        // has been .take()n; PATCH(forget-disposed-key-hashes): not after
+        // the dispose.
+        if let Some(key) = hash_to_key_map.remove(&key_hash) {
+          Ok(DeserializedCacheChange::new(timestamp, cc, Sample::Dispose(key)))
         } else {
           Err(ReadError::UnknownKey {
             details: format!(
