@@ -2,12 +2,12 @@
 //!
 //! RustDDS 0.15 runs each participant on two threads, `RustDDS Participant
 //! <id> event loop` and `RustDDS discovery thread`, and leaves either loop
-//! on any error of its `poll`, `EINTR` included. Linux never restarts
-//! `epoll_wait` after the process was stopped (signal(7): SIGSTOP and
-//! SIGCONT, a debugger or `strace` attaching, a container pause), so a
-//! 50 ms stop ends both threads: the process lives on with one thread,
-//! publishing and receiving nothing. Nothing in the RustDDS or ros2-client
-//! API reports it, but the threads' names do: Linux lists them in
+//! on any error of its `poll` (and a panic ends the thread): the process
+//! lives on, publishing and receiving nothing. Released 0.15.1 did so on
+//! `EINTR` too, which a 50 ms SIGSTOP or a debugger attach causes; the
+//! patched copy in `crates/rustdds` retries that one, and this watchdog
+//! covers the rest. Nothing in the RustDDS or ros2-client API reports a
+//! dead loop, but the threads' names do: Linux lists them in
 //! `/proc/self/task/*/comm` (truncated to 15 bytes).
 //!
 //! [`DdsWatchdog`] compares those names with the ones seen at start. Where

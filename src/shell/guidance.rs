@@ -100,7 +100,7 @@ async fn run_guidance(
             LifeEnd::Exit => return Ok(()),
             LifeEnd::DdsDied(health) => {
                 log::error!(
-                    "DDS stopped ({health:?}: RustDDS left its event loops, e.g. on EINTR after SIGSTOP or a debugger attach); rebuilding the DDS side, law state kept"
+                    "DDS stopped ({health:?}: a RustDDS thread left its loop: a poll error or a panic); rebuilding the DDS side, law state kept"
                 );
                 lock(&core).note_dds_rebuild();
                 life = DdsLife::rebuilt(&args);

@@ -87,7 +87,7 @@ async fn run_sim(
             LifeEnd::Exit => return Ok(()),
             LifeEnd::DdsDied(health) => {
                 log::error!(
-                    "DDS stopped ({health:?}: RustDDS left its event loops, e.g. on EINTR after SIGSTOP or a debugger attach); rebuilding the DDS side, the vessel kept"
+                    "DDS stopped ({health:?}: a RustDDS thread left its loop: a poll error or a panic); rebuilding the DDS side, the vessel kept"
                 );
                 life = DdsLife::rebuilt(&args);
             }

@@ -1,15 +1,23 @@
-"""Never alive-but-mute (issue 13, defect 1): a stop signal, a 3 s stop or
-a debugger attach ends RustDDS's event loops (epoll_wait is never restarted
-after a stop: EINTR), and each node must notice within 2 s and rebuild its
-DDS side with its state kept. Observed from rclpy on the closed loop of
-Section VI (sim time scaled by 10): after every stop the references flow
-again and the learned current is still there. SIGHUP ends a node cleanly.
-"""
+"""Never alive-but-mute (issue 13, defect 1), observed from rclpy on the
+closed loop of Section VI (sim time scaled by 10):
 
+- a stop signal (50 ms, 3 s) or a debugger attach used to end RustDDS's
+  event loops for good (epoll_wait is never restarted after a stop:
+  EINTR). The patched RustDDS (crates/rustdds, PATCH(eintr)) retries, so
+  either node rides through on the same DDS participant: no rebuild, the
+  references flow again at once, the learned current is still there;
+- whatever else ends a RustDDS loop (here its epoll descriptor closed under
+  it by gdb: a poll error like any other), the node notices within 2 s and
+  rebuilds its DDS side with its state kept.
+
+SIGHUP ends a node cleanly.
+"""
 import ctypes
 import math
 import os
+import shutil
 import signal
+import subprocess
 import time
 
 import pytest
@@ -103,6 +111,55 @@ def references_flow_again(session, out, what, timeout=10.0):
     return time.monotonic() - t0
 
 
+def dds_threads(pid):
+    """Names of the process's RustDDS threads (as comm shows them)."""
+    names = []
+    for tid in os.listdir(f"/proc/{pid}/task"):
+        with open(f"/proc/{pid}/task/{tid}/comm") as f:
+            name = f.read().strip()
+        if name.startswith("RustDDS"):
+            names.append(name)
+    return sorted(names)
+
+
+def event_loop_epoll_fd(pid):
+    """The epoll descriptor of RustDDS's event loop: the one watching the
+    most sockets (its four UDP listeners)."""
+    best, best_sockets = None, 0
+    for fd in os.listdir(f"/proc/{pid}/fd"):
+        try:
+            if os.readlink(f"/proc/{pid}/fd/{fd}") != "anon_inode:[eventpoll]":
+                continue
+            with open(f"/proc/{pid}/fdinfo/{fd}") as f:
+                targets = [line.split()[1] for line in f if line.startswith("tfd:")]
+        except OSError:
+            continue
+        sockets = 0
+        for target in targets:
+            try:
+                sockets += os.readlink(f"/proc/{pid}/fd/{target}").startswith("socket:")
+            except OSError:
+                pass
+        if sockets > best_sockets:
+            best, best_sockets = int(fd), sockets
+    assert best is not None and best_sockets >= 4, f"no event loop epoll found in {pid}"
+    return best
+
+
+def close_in_process(pid, fd):
+    """close(fd) inside the running process, through gdb."""
+    if shutil.which("gdb") is None:
+        pytest.skip("gdb is not installed")
+    done = subprocess.run(
+        ["gdb", "-p", str(pid), "-batch", "-nx", "-ex", f"call (int)close({fd})"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    if "$1 = 0" not in done.stdout:
+        pytest.skip(f"gdb could not call close() here: {done.stdout[-500:]} {done.stderr[-500:]}")
+
+
 @pytest.mark.parametrize(
     "who, how",
     [
@@ -112,41 +169,73 @@ def references_flow_again(session, out, what, timeout=10.0):
         ("guidance", "debugger attach 1 s"),
     ],
 )
-def test_a_stopped_node_rebuilds_dds_and_keeps_its_state(loop, session, who, how):
+def test_a_stopped_node_keeps_its_dds_side_and_its_state(loop, session, who, how):
     out = loop["out"]
     node = loop[who]
     ok, est = converged(out)
     assert ok, f"not converged before the stop: {est}"
     rebuilds = node.output().count(REBUILT)
+    threads = dds_threads(node.proc.pid)
+    assert len(threads) == 2, threads
     if how == "SIGSTOP 50 ms":
         stop_and_continue(node.proc, 0.05)
     elif how == "SIGSTOP 3 s":
         stop_and_continue(node.proc, 3.0)
     else:
         debugger_attach(node.proc.pid, 1.0)
-    noticed_s = wait_rebuilt(session, node, rebuilds + 1, f"{who} noticing its DDS side died ({how})")
     try:
         flow_s = references_flow_again(session, out, f"references after {who} {how}")
     except BaseException:
         print("guidance:\n" + loop["guidance"].output()[-4000:] + "\nsim:\n" + loop["sim"].output()[-4000:])
         raise
     ok, est = converged(out)
-    print(f"{who} {how}: rebuilt after {noticed_s:.2f} s, references again {flow_s:.2f} s later, estimate {est}")
+    print(f"{who} {how}: references again {flow_s:.2f} s after the resume, estimate {est}")
+    # The same DDS side carries on: both RustDDS threads, no rebuild.
+    assert dds_threads(node.proc.pid) == threads
+    assert node.output().count(REBUILT) == rebuilds, node.output()[-3000:]
+    assert "poll failed" not in node.output(), node.output()[-3000:]
+    # 20 references at 20 Hz of sim time scaled by 10 take 0.1 s; the rest
+    # is the loop catching up (a 3 s stop of the sim's clock source holds
+    # everything for that long, not more).
+    assert flow_s < 2.0
+    assert ok, f"estimate after the stop: {est}"
+    assert node.proc.poll() is None
+
+
+@pytest.mark.parametrize("who", ["guidance", "sim"])
+def test_a_dead_dds_side_is_rebuilt_with_the_state_kept(loop, session, who):
+    out = loop["out"]
+    node = loop[who]
+    ok, est = converged(out)
+    assert ok, f"not converged before: {est}"
+    rebuilds = node.output().count(REBUILT)
+    close_in_process(node.proc.pid, event_loop_epoll_fd(node.proc.pid))
+    noticed_s = wait_rebuilt(session, node, rebuilds + 1, f"{who} noticing its DDS event loop died")
+    assert "dp_event_loop poll failed" in node.output(), node.output()[-3000:]
+    try:
+        flow_s = references_flow_again(session, out, f"references after {who}'s rebuild")
+    except BaseException:
+        print("guidance:\n" + loop["guidance"].output()[-4000:] + "\nsim:\n" + loop["sim"].output()[-4000:])
+        raise
+    ok, est = converged(out)
+    print(f"{who}: rebuilt {noticed_s:.2f} s after gdb detached, references again {flow_s:.2f} s later, estimate {est}")
     assert noticed_s < 2.0, node.output()[-3000:]
+    assert len(dds_threads(node.proc.pid)) == 2
     # The learned current survived: the first estimates after the rebuild
     # are already on the truth (a reset would start from 0 m/s).
     assert ok, f"estimate after the rebuild: {est}"
     assert node.proc.poll() is None
 
 
-def test_the_rebuilds_are_on_diagnostics(loop, session):
+def test_the_rebuild_is_on_diagnostics(loop, session):
     diags = loop["diags"]
     diags.clear()
     session.spin_until(
         lambda: any("los_guidance" in s.name for s in diags), timeout=10.0, what="guidance diagnostics"
     )
     g = [s for s in diags if "los_guidance" in s.name][-1]
-    assert int(diag_values(g)["dds_rebuilds"]) >= 3, diag_values(g)
+    # One rebuild, for the closed event loop; the stops needed none.
+    assert diag_values(g)["dds_rebuilds"] == "1", diag_values(g)
 
 
 def test_sighup_ends_a_node_cleanly():

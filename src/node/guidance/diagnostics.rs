@@ -220,7 +220,7 @@ impl GuidanceNode {
         if c.dds_rebuilds > since.dds_rebuilds {
             problems.push((
                 Level::Warn,
-                "the DDS side had stopped (EINTR after a stop signal or a debugger?) and was rebuilt; law state kept".to_string(),
+                "the DDS side had stopped (a RustDDS thread left its loop) and was rebuilt; law state kept".to_string(),
             ));
         }
         if c.gap_resumes > since.gap_resumes {

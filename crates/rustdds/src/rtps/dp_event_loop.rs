@@ -305,6 +305,10 @@ impl DPEventLoop {
       let poll_timeout = timeout_until(ev_wrapper.shared_timer.borrow().next_deadline(), idle_cap);
       match ev_wrapper.poll.poll(&mut events, Some(poll_timeout)) {
         Ok(_) => {}
+        // PATCH(eintr): Linux never restarts epoll_wait after the thread was
+        // stopped (SIGSTOP, a debugger attach), whatever SA_RESTART says;
+        // this used to end the event loop for good.
+        Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
         Err(e) => {
           error!("dp_event_loop poll failed: {e:?}");
           break;
