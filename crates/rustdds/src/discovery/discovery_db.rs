@@ -42,11 +42,11 @@ use crate::{discovery::secure_discovery::AuthenticationStatus, security::Endpoin
 // until we pronounce it dead.
 const DEFAULT_PARTICIPANT_LEASE_DURATION: Duration = Duration::from_secs(60);
 
-// How much longer to wait than lease duration before pronouncing lost.
 // PATCH(attic-bound): timed-out participants whose endpoints are kept in
 // case they come back.
 const ATTIC_MAX_PARTICIPANTS: usize = 64;
 
+// How much longer to wait than lease duration before pronouncing lost.
 const PARTICIPANT_LEASE_DURATION_TOLERANCE: Duration = Duration::from_secs(0);
 
 // TODO: Let DiscoveryDB itself become thread-safe and support smaller-scope
