@@ -6,7 +6,7 @@
 use adaptive_los_core::{AnyOutput, PointNed};
 
 use crate::node::frames::{quaternion_of_heading, BodyFrame, WorldFrame};
-use crate::node::guidance::{GeoFix, GuidanceNode, NoStep, RelativeVelocity};
+use crate::node::guidance::{GeoFix, GuidanceNode, Input, NoStep, RelativeVelocity};
 use crate::node::Report;
 use crate::ros::msg::{
     time_to_secs, DiagnosticArray, DiagnosticStatus, Float64, Header, Imu, KeyValue, NavSatFix,
@@ -72,7 +72,9 @@ pub fn feed_position(
 /// # Errors
 /// As [`GuidanceNode::on_heading`].
 pub fn feed_heading(node: &mut GuidanceNode, msg: &Float64, now_s: f64) -> Result<(), NoStep> {
-    node.on_heading(msg.data, now_s)
+    node.on_heading(msg.data, now_s)?;
+    node.on_input_stamp(Input::Heading, None);
+    Ok(())
 }
 
 /// A relative-velocity message fed to the node.
@@ -85,7 +87,12 @@ pub fn feed_velocity(
     now_s: f64,
 ) -> Result<(), NoStep> {
     let v = relative_velocity(msg, defaults(node).1);
-    node.on_velocity(v, now_s)
+    node.on_velocity(v, now_s)?;
+    node.on_input_stamp(
+        Input::RelativeVelocity,
+        Some(time_to_secs(&msg.header.stamp)),
+    );
+    Ok(())
 }
 
 /// A `nav_msgs/Odometry` fed to the node: its orientation as the heading,
@@ -103,8 +110,10 @@ pub fn feed_odometry(
     let pose = &msg.pose.pose;
     let o = pose.orientation;
     node.on_orientation(world, [o.x, o.y, o.z, o.w], now_s)?;
+    let stamp_s = time_to_secs(&msg.header.stamp);
+    node.on_input_stamp(Input::Heading, Some(stamp_s));
     let p = world.point_to_ned(pose.position.x, pose.position.y);
-    node.on_position(time_to_secs(&msg.header.stamp), p, now_s)
+    node.on_position(stamp_s, p, now_s)
 }
 
 /// A `sensor_msgs/NavSatFix` fed to the node: one guidance step.
@@ -137,7 +146,9 @@ pub fn feed_imu(node: &mut GuidanceNode, msg: &Imu, now_s: f64) -> Result<(), No
     }
     let body = BodyFrame::of(&msg.header.frame_id, defaults(node).1);
     let o = msg.orientation;
-    node.on_orientation(body.implied_world(), [o.x, o.y, o.z, o.w], now_s)
+    node.on_orientation(body.implied_world(), [o.x, o.y, o.z, o.w], now_s)?;
+    node.on_input_stamp(Input::Heading, Some(time_to_secs(&msg.header.stamp)));
+    Ok(())
 }
 
 /// One guidance output in the configured output frame, as messages.

@@ -15,6 +15,10 @@ pub(super) struct Counters {
     pub gap_resumes: u64,
     /// Times the shell rebuilt a DDS side that had died.
     pub dds_rebuilds: u64,
+    /// Steps that used an input (per [`Input`]) with an unset header stamp,
+    /// and with one more than `input_timeout_s` from the position's.
+    pub stamps_unset: [u64; Input::ALL.len()],
+    pub stamps_skewed: [u64; Input::ALL.len()],
     pub internal: u64,
 }
 
@@ -223,6 +227,27 @@ impl GuidanceNode {
                 "the DDS side had stopped (a RustDDS thread left its loop) and was rebuilt; law state kept".to_string(),
             ));
         }
+        for input in [Input::Heading, Input::RelativeVelocity] {
+            let i = input.index();
+            let unset = c.stamps_unset[i] - since.stamps_unset[i];
+            if unset > 0 {
+                problems.push((
+                    Level::Warn,
+                    format!("{input} header stamps are unset (0) in {unset} steps since the last report: its age is judged on arrival only"),
+                ));
+            }
+            let skewed = c.stamps_skewed[i] - since.stamps_skewed[i];
+            if let (true, Some(lag_s)) = (skewed > 0, self.stamp_lags_s[i]) {
+                problems.push((
+                    Level::Warn,
+                    format!(
+                        "{input} stamped {:.1} s {} the position it was used with (more than input_timeout_s in {skewed} steps since the last report): a lagging or replayed source?",
+                        lag_s.abs(),
+                        if lag_s > 0.0 { "before" } else { "after" }
+                    ),
+                ));
+            }
+        }
         if c.gap_resumes > since.gap_resumes {
             problems.push((
                 Level::Warn,
@@ -358,6 +383,21 @@ impl GuidanceNode {
             kv(
                 &format!("receive_errors_{i}"),
                 c.receive_errors[i.index()].to_string(),
+            );
+        }
+        for input in [Input::Heading, Input::RelativeVelocity] {
+            let i = input.index();
+            kv(
+                &format!("stamps_unset_{input}"),
+                c.stamps_unset[i].to_string(),
+            );
+            kv(
+                &format!("stamps_skewed_{input}"),
+                c.stamps_skewed[i].to_string(),
+            );
+            kv(
+                &format!("stamp_lag_{input}_s"),
+                self.stamp_lags_s[i].map_or("-".to_string(), |l| format!("{l:.3}")),
             );
         }
         kv("source_restarts", c.restarts.to_string());

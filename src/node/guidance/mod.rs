@@ -98,6 +98,11 @@ pub struct GuidanceNode {
     /// `/clock` updates seen, the wall time the count last changed, and
     /// the latest wall time the shell gave.
     clock_seen: (u64, f64, f64),
+    /// Header stamps of the heading and velocity in use, where their
+    /// messages have one; and how far each was from the position stamp at
+    /// the last step (s, > 0: older). Per [`Input`].
+    input_stamps: [Option<f64>; Input::ALL.len()],
+    stamp_lags_s: [Option<f64>; Input::ALL.len()],
 }
 
 impl GuidanceNode {
@@ -141,6 +146,8 @@ impl GuidanceNode {
             sources: SourceWatch::default(),
             clock_stalled: None,
             clock_seen: (0, 0.0, 0.0),
+            input_stamps: [None; Input::ALL.len()],
+            stamp_lags_s: [None; Input::ALL.len()],
             counters_at_last_report: Counters::default(),
             steps_at_last_report: (0, 0.0),
             water: WaterCheck::default(),
@@ -320,6 +327,39 @@ impl GuidanceNode {
             wall_s: self.clock_seen.2,
         });
         Ok(())
+    }
+
+    /// The header stamp of the heading or velocity just accepted (`None`:
+    /// its message has no header, as `std_msgs/Float64`), checked against
+    /// the position stamp at each step.
+    pub fn on_input_stamp(&mut self, input: Input, stamp_s: Option<f64>) {
+        self.input_stamps[input.index()] = stamp_s;
+    }
+
+    /// The law takes heading and velocity as measured at the position's
+    /// stamp. Their freshness is judged on arrival; this counts the steps
+    /// whose inputs' own stamps disagree: unset (0, a driver that never
+    /// fills its header), or more than `input_timeout_s` from the
+    /// position's (a lagging driver, a bag replayed beside live
+    /// positions). Reported, not dropped: the values are fresh on arrival,
+    /// and refusing them would stop guidance over a header field.
+    fn check_input_stamps(&mut self, position_stamp_s: f64) {
+        for input in [Input::Heading, Input::RelativeVelocity] {
+            let i = input.index();
+            let Some(stamp_s) = self.input_stamps[i] else {
+                continue;
+            };
+            if stamp_s == 0.0 {
+                self.counters.stamps_unset[i] += 1;
+                self.stamp_lags_s[i] = None;
+            } else {
+                let lag_s = position_stamp_s - stamp_s;
+                if lag_s.abs() > self.config.input_timeout_s {
+                    self.counters.stamps_skewed[i] += 1;
+                }
+                self.stamp_lags_s[i] = Some(lag_s);
+            }
+        }
     }
 
     /// A relative-velocity message.
@@ -533,6 +573,7 @@ impl GuidanceNode {
             stamp_s,
             at_s: now_s,
         });
+        self.check_input_stamps(stamp_s);
         self.law_started = true;
         // Only a law that estimates the current can say what the ground
         // track should be.
