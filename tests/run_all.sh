@@ -11,7 +11,9 @@
 #    `unshare --net`; otherwise `unshare --user --map-root-user --net`.
 #    If PRIVATE_NET_INSIDE=1 is already set, it checks that only `lo`
 #    exists and does not nest.
-# 3. Inside: cargo test (all targets, then doc tests), cargo build --release
+# 3. Inside: cargo test (all targets, then doc tests), the unit tests of the
+#    patched RustDDS (crates/rustdds: upstream's and those of the patches),
+#    cargo build --release
 #    of binaries and examples, the ROS package check (tests/colcon_package.sh:
 #    colcon build in a temporary workspace, ament index checks), and the
 #    rclpy tests once per venv.
@@ -56,6 +58,10 @@ if [[ "${PRIVATE_NET_INSIDE:-}" != 1 ]]; then
   if ! cargo fetch --locked >/dev/null 2>&1 && ! cargo fetch; then
     log "cargo fetch failed; continuing with whatever is cached"
   fi
+  # The patched RustDDS is its own workspace (upstream's Cargo.lock), for its
+  # unit tests' dev-dependencies.
+  cargo fetch --locked --manifest-path crates/rustdds/Cargo.toml >/dev/null 2>&1 ||
+    log "cargo fetch of crates/rustdds failed; its unit tests may not build"
   for d in $DISTROS; do
     # Re-create when missing or when its requirements file changed.
     if ! venv_ok "$d" || ! sha256sum --status -c "$ROOT/.venv/$d/.installed" 2>/dev/null; then
@@ -124,6 +130,8 @@ run_step() {
 
 run_step cargo-test cargo cargo test --workspace --all-targets --no-fail-fast
 run_step cargo-doctest cargo cargo test --workspace --doc
+run_step rustdds-patched cargo cargo test --locked --manifest-path crates/rustdds/Cargo.toml --lib \
+  --target-dir "$ROOT/target/rustdds"
 run_step cargo-build-release none cargo build --release --bins --examples
 # After the release build, whose artifacts the colcon build reuses.
 run_step colcon-package pytest "$ROOT/tests/colcon_package.sh"

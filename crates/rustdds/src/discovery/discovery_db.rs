@@ -922,6 +922,73 @@ mod tests {
     // TODO: more operations tests
   }
 
+  fn remote_reader(prefix: GuidPrefix) -> DiscoveredReaderData {
+    let mut reader_proxy = reader_proxy_data().unwrap();
+    reader_proxy.remote_reader_guid = GUID::new(prefix, reader_proxy.remote_reader_guid.entity_id);
+    DiscoveredReaderData {
+      reader_proxy,
+      subscription_topic_data: subscription_builtin_topic_data().unwrap(),
+      content_filter: None,
+      user_data: Vec::new(),
+    }
+  }
+
+  fn test_db() -> DiscoveryDB {
+    let (discovery_db_event_sender, _discovery_db_event_receiver) =
+      std::sync::mpsc::sync_channel::<()>(4);
+    let (status_sender, _status_receiver) = sync_status_channel(16).unwrap();
+    DiscoveryDB::new(
+      GUID::new_participant_guid(),
+      discovery_db_event_sender,
+      status_sender,
+    )
+  }
+
+  // PATCH(topic-data-of-lost-participants)
+  #[test]
+  fn discdb_forgets_the_topic_data_of_lost_endpoints_and_participants() {
+    let mut db = test_db();
+    let stays = GuidPrefix::random_for_this_participant();
+    let leaves = GuidPrefix::random_for_this_participant();
+    let closes = GuidPrefix::random_for_this_participant();
+    for p in [stays, leaves, closes] {
+      db.update_subscription(&remote_reader(p));
+    }
+    let topic = remote_reader(stays)
+      .subscription_topic_data
+      .topic_name()
+      .clone();
+    let announcers = |db: &DiscoveryDB| db.topics.get(&topic).map_or(0, BTreeMap::len);
+    assert_eq!(announcers(&db), 3);
+
+    db.remove_participant(leaves, true);
+    assert_eq!(announcers(&db), 2);
+    db.remove_topic_reader(remote_reader(closes).reader_proxy.remote_reader_guid);
+    assert_eq!(announcers(&db), 1);
+    // Timed out: its endpoints go to the attic, its topic data goes.
+    db.remove_participant(stays, false);
+    assert!(!db.topics.contains_key(&topic));
+    assert_eq!(db.external_topic_readers_attic.len(), 1);
+  }
+
+  // PATCH(attic-bound)
+  #[test]
+  fn discdb_attic_keeps_the_most_recent_timed_out_participants() {
+    let mut db = test_db();
+    let prefixes: Vec<GuidPrefix> = (0..ATTIC_MAX_PARTICIPANTS + 10)
+      .map(|_| GuidPrefix::random_for_this_participant())
+      .collect();
+    for p in &prefixes {
+      db.update_subscription(&remote_reader(*p));
+      db.remove_participant(*p, false);
+    }
+    assert_eq!(db.external_topic_readers_attic.len(), ATTIC_MAX_PARTICIPANTS);
+    let newest = remote_reader(prefixes[prefixes.len() - 1]).reader_proxy.remote_reader_guid;
+    let oldest = remote_reader(prefixes[0]).reader_proxy.remote_reader_guid;
+    assert!(db.external_topic_readers_attic.contains_key(&newest));
+    assert!(!db.external_topic_readers_attic.contains_key(&oldest));
+  }
+
   #[test]
   fn discdb_writer_proxies() {
     let (discovery_db_event_sender, _discovery_db_event_receiver) =

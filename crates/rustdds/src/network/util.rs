@@ -587,3 +587,25 @@ pub fn multicast_bind_host(only_networks: Option<&[IpAddr]>, group: Ipv4Addr) ->
     "0.0.0.0".to_string()
   }
 }
+
+#[cfg(test)]
+mod loopback_bind_tests {
+  use super::*;
+
+  // PATCH(loopback-bind)
+  #[test]
+  fn bind_hosts_follow_only_networks() {
+    let group = Ipv4Addr::new(239, 255, 0, 1);
+    let lo: [IpAddr; 1] = ["127.0.0.1".parse().unwrap()];
+    let lan: [IpAddr; 2] = ["127.0.0.1".parse().unwrap(), "192.168.1.5".parse().unwrap()];
+    assert_eq!(unicast_bind_host(Some(&lo)), "127.0.0.1");
+    assert_eq!(unicast_bind_host(Some(&lan)), "0.0.0.0");
+    assert_eq!(unicast_bind_host(None), "0.0.0.0");
+    assert_eq!(unicast_bind_host(Some(&[])), "0.0.0.0");
+    if !cfg!(windows) {
+      assert_eq!(multicast_bind_host(Some(&lo), group), "239.255.0.1");
+    }
+    assert_eq!(multicast_bind_host(Some(&lan), group), "0.0.0.0");
+    assert_eq!(multicast_bind_host(None, group), "0.0.0.0");
+  }
+}

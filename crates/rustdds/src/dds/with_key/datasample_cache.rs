@@ -675,4 +675,46 @@ mod tests {
     }
     */
   }
+
+  // PATCH(reclaim-disposed-instances)
+  #[test]
+  fn dsc_reclaims_a_disposed_instance_once_taken() {
+    use super::*;
+    use crate::test::random_data::RandomData;
+
+    let mut dsc = DataSampleCache::<RandomData>::new(QosPolicies::qos_none());
+    let data = RandomData {
+      a: 4,
+      b: "Fobar".to_string(),
+    };
+    let key = data.key();
+    let add = |dsc: &mut DataSampleCache<RandomData>, sample, sn| {
+      dsc.add_sample(
+        sample,
+        GUID::GUID_UNKNOWN,
+        SequenceNumber::new(sn),
+        Timestamp::now(),
+        WriteOptions::default(),
+      )
+    };
+    let take_all = |dsc: &mut DataSampleCache<RandomData>| {
+      let keys = dsc.select_keys_for_access(ReadCondition::any());
+      dsc.take_bare_by_keys(&keys).len()
+    };
+
+    add(&mut dsc, Sample::Value(data.clone()), 1);
+    assert_eq!(take_all(&mut dsc), 1);
+    // Alive: kept, without the taken sample.
+    assert_eq!(dsc.instance_map[&key].instance_samples.len(), 0);
+
+    add(&mut dsc, Sample::Dispose(key), 2);
+    assert_eq!(dsc.instance_map.len(), 1); // not taken yet
+    assert_eq!(take_all(&mut dsc), 1);
+    assert!(dsc.instance_map.is_empty());
+
+    // A later sample for the key starts a new instance.
+    add(&mut dsc, Sample::Value(data), 3);
+    assert_eq!(take_all(&mut dsc), 1);
+    assert_eq!(dsc.instance_map.len(), 1);
+  }
 }
