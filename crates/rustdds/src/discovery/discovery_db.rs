@@ -982,8 +982,13 @@ mod tests {
       db.update_subscription(&remote_reader(*p));
       db.remove_participant(*p, false);
     }
-    assert_eq!(db.external_topic_readers_attic.len(), ATTIC_MAX_PARTICIPANTS);
-    let newest = remote_reader(prefixes[prefixes.len() - 1]).reader_proxy.remote_reader_guid;
+    assert_eq!(
+      db.external_topic_readers_attic.len(),
+      ATTIC_MAX_PARTICIPANTS
+    );
+    let newest = remote_reader(prefixes[prefixes.len() - 1])
+      .reader_proxy
+      .remote_reader_guid;
     let oldest = remote_reader(prefixes[0]).reader_proxy.remote_reader_guid;
     assert!(db.external_topic_readers_attic.contains_key(&newest));
     assert!(!db.external_topic_readers_attic.contains_key(&oldest));

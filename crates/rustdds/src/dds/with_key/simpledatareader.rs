@@ -316,7 +316,11 @@ where
         // has been .take()n; PATCH(forget-disposed-key-hashes): not after
         // the dispose.
         if let Some(key) = hash_to_key_map.remove(&key_hash) {
-          Ok(DeserializedCacheChange::new(timestamp, cc, Sample::Dispose(key)))
+          Ok(DeserializedCacheChange::new(
+            timestamp,
+            cc,
+            Sample::Dispose(key),
+          ))
         } else {
           Err(ReadError::UnknownKey {
             details: format!(
