@@ -227,7 +227,7 @@ impl GuidanceNode {
                 "the DDS side had stopped (a RustDDS thread left its loop) and was rebuilt; law state kept".to_string(),
             ));
         }
-        for input in [Input::Heading, Input::RelativeVelocity] {
+        for input in Input::BESIDE_POSITION {
             let i = input.index();
             let unset = c.stamps_unset[i] - since.stamps_unset[i];
             if unset > 0 {
@@ -385,7 +385,7 @@ impl GuidanceNode {
                 c.receive_errors[i.index()].to_string(),
             );
         }
-        for input in [Input::Heading, Input::RelativeVelocity] {
+        for input in Input::BESIDE_POSITION {
             let i = input.index();
             kv(
                 &format!("stamps_unset_{input}"),

@@ -27,6 +27,9 @@ impl Input {
         Input::Path,
     ];
 
+    /// The inputs each step uses beside the position.
+    pub const BESIDE_POSITION: [Input; 2] = [Input::Heading, Input::RelativeVelocity];
+
     /// The name used in diagnostics keys and log lines.
     pub fn name(self) -> &'static str {
         match self {

@@ -344,7 +344,7 @@ impl GuidanceNode {
     /// positions). Reported, not dropped: the values are fresh on arrival,
     /// and refusing them would stop guidance over a header field.
     fn check_input_stamps(&mut self, position_stamp_s: f64) {
-        for input in [Input::Heading, Input::RelativeVelocity] {
+        for input in Input::BESIDE_POSITION {
             let i = input.index();
             let Some(stamp_s) = self.input_stamps[i] else {
                 continue;
