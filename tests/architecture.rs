@@ -291,6 +291,8 @@ fn no_rust_file_is_longer_than_700_lines() {
     for dir in ["src", "crates", "tests", "benches", "examples"] {
         rust_files(&Path::new(ROOT).join(dir), &mut files);
     }
+    // The patched RustDDS is upstream's code, in upstream's layout.
+    files.retain(|f| !f.starts_with(Path::new(ROOT).join("crates/rustdds")));
     assert!(files.len() > 40);
     let long: Vec<String> = files
         .iter()
