@@ -35,7 +35,8 @@
 //! parameter to `5` (an integer) is rejected: use `5.0`. The services are
 //! ours ([`super::param_server`]), not `ros2-client`'s.
 
-use ros2_client::{Context, NodeName, NodeOptions};
+use ros2_client::dds::Context;
+use ros2_client::{NodeName, NodeOptions};
 
 use super::args::RosArgs;
 use super::context::context_from_env;

@@ -1,4 +1,4 @@
-//! Creating a `ros2_client::Context` (one DDS participant) configured from
+//! Creating a `ros2_client::dds::Context` (one DDS participant) configured from
 //! the standard ROS 2 environment variables:
 //!
 //! * `ROS_DOMAIN_ID`: DDS domain, default 0, valid 0..=232 (the ports of
@@ -162,7 +162,7 @@ impl ContextConfig {
 }
 
 /// Create a context with these settings.
-pub fn create_context(config: &ContextConfig) -> Result<ros2_client::Context, ContextError> {
+pub fn create_context(config: &ContextConfig) -> Result<ros2_client::dds::Context, ContextError> {
     let mut builder = DomainParticipantBuilder::new(config.domain_id);
     if config.localhost_only() {
         builder = builder.with_only_networks([IpAddr::V4(Ipv4Addr::LOCALHOST)]);
@@ -173,7 +173,7 @@ pub fn create_context(config: &ContextConfig) -> Result<ros2_client::Context, Co
             domain_id: config.domain_id,
             source,
         })?;
-    ros2_client::Context::from_domain_participant(participant).map_err(|source| {
+    ros2_client::dds::Context::from_domain_participant(participant).map_err(|source| {
         ContextError::Context {
             domain_id: config.domain_id,
             source,
@@ -182,7 +182,7 @@ pub fn create_context(config: &ContextConfig) -> Result<ros2_client::Context, Co
 }
 
 /// Create a context configured from the environment.
-pub fn context_from_env() -> Result<ros2_client::Context, ContextError> {
+pub fn context_from_env() -> Result<ros2_client::dds::Context, ContextError> {
     create_context(&ContextConfig::from_env()?)
 }
 

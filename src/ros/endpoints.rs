@@ -1,9 +1,8 @@
 //! Publishers and subscriptions on resolved, absolute topic names, with
 //! the writer history bounded.
 
-use ros2_client::{
-    Context, Name, Node, Publisher, Server, ServiceMapping, ServiceTypeName, Subscription,
-};
+use ros2_client::dds::{Context, Node, Publisher, Server, ServiceMapping, Subscription};
+use ros2_client::{Name, ServiceTypeName};
 
 use super::error::RosError;
 use super::msg::RosMessage;

@@ -4,7 +4,7 @@
 
 use std::future::Future;
 
-use ros2_client::{Context, Node, Publisher, Subscription};
+use ros2_client::dds::{Context, Node, Publisher, Subscription};
 
 use super::args::RosArgs;
 use super::clock::{run_clock_feed, NodeClock};
@@ -240,8 +240,8 @@ impl RosNode {
     /// logger name (`vessel.los_guidance`), if the node's log level lets
     /// `level` through (`--log-level`, `RUST_LOG`), as rcl does for both.
     pub fn log(&self, level: ros2_client::ros2::LogLevel, message: &str) {
+        use ros2_client::dds::RosoutRaw;
         use ros2_client::ros2::LogLevel;
-        use ros2_client::RosoutRaw;
         let lvl = match level {
             LogLevel::Fatal | LogLevel::Error => log::Level::Error,
             LogLevel::Warn => log::Level::Warn,

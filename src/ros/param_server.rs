@@ -16,6 +16,7 @@ use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex, MutexGuard};
 
 use futures::StreamExt;
+use ros2_client::dds::{Node, Publisher, Server};
 use ros2_client::parameters::raw;
 use ros2_client::rcl_interfaces::{
     DescribeParametersRequest, DescribeParametersResponse, GetParameterTypesRequest,
@@ -23,7 +24,6 @@ use ros2_client::rcl_interfaces::{
     ListParametersResponse, ListParametersResult, SetParametersAtomicallyResponse,
     SetParametersRequest, SetParametersResponse,
 };
-use ros2_client::{Node, Publisher, Server};
 
 use super::endpoints::{create_server, reply};
 use super::error::RosError;
@@ -293,7 +293,7 @@ impl Parameters {
     /// The publisher cannot be created.
     pub fn new(
         node: &mut Node,
-        context: &ros2_client::Context,
+        context: &ros2_client::dds::Context,
         fqn: &str,
         store: ParamStore,
     ) -> Result<Parameters, RosError> {

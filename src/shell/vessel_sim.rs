@@ -7,8 +7,8 @@ use std::time::Duration;
 
 use adaptive_los_core::HullParams;
 use futures::StreamExt;
+use ros2_client::dds::{Publisher, Subscription};
 use ros2_client::ros2::LogLevel;
-use ros2_client::{Publisher, Subscription};
 
 use super::cli::NodeHelp;
 use super::topics::{self, advertise, subscribe};

@@ -4,7 +4,7 @@
 //! `transition_event` topic, around a [`StateMachine`].
 
 use futures::StreamExt;
-use ros2_client::{Publisher, Server};
+use ros2_client::dds::{Publisher, Server};
 
 use super::{Callback, Outcome, State, StateMachine, Transition, GRAPH};
 use crate::ros::endpoints::{create_server, reply};
