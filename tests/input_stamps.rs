@@ -69,6 +69,17 @@ fn stamps_that_agree_with_the_positions_say_nothing() {
 }
 
 #[test]
+fn a_simulation_that_starts_at_zero_is_not_unset() {
+    let mut node = GuidanceNode::new(GuidanceConfig::default()).unwrap();
+    // Sim time from 0: the first velocity and position are both stamped 0.
+    assert_eq!(run(&mut node, 0.0, |t| t), 200);
+    let r = node.report(10.0);
+    assert!(!r.message.contains("stamp"), "{}", r.message);
+    assert_eq!(value(&r, "stamps_unset_relative_velocity"), "0");
+    assert_eq!(value(&r, "stamps_skewed_relative_velocity"), "0");
+}
+
+#[test]
 fn unset_velocity_stamps_are_reported_and_the_velocity_still_used() {
     let mut node = GuidanceNode::new(GuidanceConfig::default()).unwrap();
     assert_eq!(run(&mut node, 5.0, |_| 0.0), 200);
@@ -128,12 +139,12 @@ fn an_imu_heading_stamp_is_checked_and_a_float64_heading_clears_it() {
         ..Imu::default()
     };
     for k in 0..100 {
-        let t = k as f64 * DT;
+        let t = 5.0 + k as f64 * DT;
         convert::feed_imu(&mut node, &imu(0.0), t).unwrap();
         convert::feed_velocity(&mut node, &velocity(t), t).unwrap();
         convert::feed_position(&mut node, &position(t), t).unwrap();
     }
-    let r = node.report(5.0);
+    let r = node.report(10.0);
     assert!(
         r.message
             .contains("heading header stamps are unset (0) in 100 steps"),
@@ -141,8 +152,8 @@ fn an_imu_heading_stamp_is_checked_and_a_float64_heading_clears_it() {
         r.message
     );
     // Back to an unstamped compass: no stamp to judge.
-    run(&mut node, 5.0, |t| t);
-    let r = node.report(15.0);
+    run(&mut node, 10.0, |t| t);
+    let r = node.report(20.0);
     assert!(!r.message.contains("stamp"), "{}", r.message);
     assert_eq!(value(&r, "stamps_unset_heading"), "100");
 }
