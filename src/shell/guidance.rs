@@ -505,7 +505,17 @@ async fn guidance_loop(
         io.path_status
             .publish(path_status(&fqn, None, &Ok(waypoints))),
     );
+    let mut watched = std::time::Instant::now();
     loop {
+        // Also here, not only on the timer: a backlog of inputs, each step
+        // publishing into a dead event loop (every write blocking to its
+        // timeout), would otherwise win select! over the timer for seconds.
+        if watched.elapsed() >= WATCHDOG_PERIOD {
+            watched = std::time::Instant::now();
+            if let health @ DdsHealth::Dead { .. } = watchdog.check() {
+                return Ok(LifeEnd::DdsDied(health));
+            }
+        }
         // One guidance step (or none) from the pose input of this mode.
         let stepped: Option<(Result<AnyOutput, NoStep>, Time)>;
         tokio::select! {
