@@ -365,7 +365,15 @@ async fn sim_loop(
     let wall_s = |t: tokio::time::Instant| t.duration_since(started).as_secs_f64();
     let mut delayed: DelayLine<SimOutput> = DelayLine::new();
     let mut limiter = RateLimiter::new(RECEIVE_LOG_PERIOD_S);
+    let mut watched = std::time::Instant::now();
     loop {
+        // As in the guidance loop: ready inputs must not starve the timer.
+        if watched.elapsed() >= WATCHDOG_PERIOD {
+            watched = std::time::Instant::now();
+            if let health @ DdsHealth::Dead { .. } = watchdog.check() {
+                return Ok(LifeEnd::DdsDied(health));
+            }
+        }
         let next_due = delayed
             .next_due()
             .map(|d| started + Duration::from_secs_f64(d.max(0.0)));
