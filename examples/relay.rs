@@ -79,10 +79,7 @@ fn main() {
         env_logger::Env::default().default_filter_or("warn,rustdds=error"),
     )
     .init();
-    let rt = tokio::runtime::Builder::new_current_thread()
-        .enable_all()
-        .build()
-        .expect("tokio runtime");
+    let rt = adaptive_los::ros::middleware::tokio_runtime().expect("tokio runtime");
     if let Err(e) = rt.block_on(run()) {
         eprintln!("relay: {e}");
         std::process::exit(2);

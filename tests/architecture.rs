@@ -308,6 +308,51 @@ fn no_rust_file_is_longer_than_700_lines() {
     );
 }
 
+/// Files that may name a middleware backend's own types
+/// (`ros2_client::dds::...`, `ros2_client::zenoh::...`, `rustdds`, `zenoh`):
+/// the seam of `src/ros/middleware.rs` and what creates entities under it.
+/// Everything else uses `ros::{Context, Publisher, Subscription, Server}`,
+/// so each feature works on both backends. (A path in a string, a log
+/// target, is no use of a type.)
+const BACKEND_FILES: &[&str] = &[
+    "src/ros/middleware.rs",
+    "src/ros/endpoints.rs",
+    "src/ros/context.rs",
+    "src/ros/builder.rs",
+    "src/ros/qos.rs",
+    "src/ros/zenoh_session.rs",
+];
+
+#[test]
+fn only_the_middleware_seam_names_a_backend() {
+    let backend =
+        Regex::new(r#"(^|[^"\w:])(ros2_client::(dds|zenoh)\b|rustdds::|zenoh::)"#).unwrap();
+    let mut files = Vec::new();
+    rust_files(&Path::new(ROOT).join("src"), &mut files);
+    let mut problems = Vec::new();
+    for f in &files {
+        let rel = f
+            .strip_prefix(ROOT)
+            .unwrap()
+            .to_string_lossy()
+            .replace('\\', "/");
+        if BACKEND_FILES.contains(&rel.as_str()) {
+            continue;
+        }
+        let text = code(&std::fs::read_to_string(f).unwrap());
+        for (i, line) in text.lines().enumerate() {
+            if backend.is_match(line) {
+                problems.push(format!("{rel}:{}: {}", i + 1, line.trim()));
+            }
+        }
+    }
+    assert!(
+        problems.is_empty(),
+        "backend types outside the seam:\n{}",
+        problems.join("\n")
+    );
+}
+
 /// The checker finds what it must: a cycle planted in a tiny tree.
 #[test]
 fn the_cycle_check_sees_a_cycle() {

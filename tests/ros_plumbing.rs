@@ -7,7 +7,7 @@
 
 use std::time::Duration;
 
-use adaptive_los::ros::ros2_client::dds::Publisher;
+use adaptive_los::ros::Publisher;
 use adaptive_los::ros::{
     create_context,
     msg::{Clock, Float64, Header, Point, PointStamped, Time},

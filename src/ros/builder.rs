@@ -35,12 +35,12 @@
 //! parameter to `5` (an integer) is rejected: use `5.0`. The services are
 //! ours ([`super::param_server`]), not `ros2-client`'s.
 
-use ros2_client::dds::Context;
 use ros2_client::{NodeName, NodeOptions};
 
 use super::args::RosArgs;
 use super::context::context_from_env;
 use super::error::RosError;
+use super::middleware::{Context, Node};
 use super::node::RosNode;
 use super::param_server::{ParamCallback, ParamStore, USE_SIM_TIME};
 use crate::param::{Descriptor, ParamError, ParamValue};
@@ -143,8 +143,8 @@ impl NodeBuilder {
 
     /// Use this context instead of one from the environment (e.g. several
     /// nodes in one participant).
-    pub fn context(mut self, context: Context) -> NodeBuilder {
-        self.context = Some(context);
+    pub fn context(mut self, context: impl Into<Context>) -> NodeBuilder {
+        self.context = Some(context.into());
         self
     }
 
@@ -212,10 +212,6 @@ impl NodeBuilder {
             .unwrap_or(false);
 
         let enable_rosout = self.enable_rosout.or(self.args.rosout_logs).unwrap_or(true);
-        // Our own parameter services replace ros2-client's.
-        let options = NodeOptions::new()
-            .enable_rosout(enable_rosout)
-            .start_parameter_services(false);
 
         let context = match self.context {
             Some(c) => c,
@@ -227,12 +223,10 @@ impl NodeBuilder {
                 reason: e.to_string(),
             }
         })?;
-        let node = context
-            .new_node(node_name, options)
-            .map_err(|e| RosError::Node {
-                node: fqn.clone(),
-                reason: e.to_string(),
-            })?;
+        let node = new_node(&context, node_name, enable_rosout).map_err(|e| RosError::Node {
+            node: fqn.clone(),
+            reason: e.to_string(),
+        })?;
 
         let descriptors: std::collections::BTreeMap<String, Descriptor> =
             self.declared.into_iter().map(|(n, _, d)| (n, d)).collect();
@@ -259,6 +253,45 @@ impl NodeBuilder {
             ros_node.subscribe_clock_at_start()?;
         }
         Ok(ros_node)
+    }
+}
+
+/// A node on `context`: our own parameter services replace ros2-client's
+/// on both backends; on Zenoh our own `/rosout` writer too (ros2-client's
+/// names records by the base name and stamps them with the wall clock; rcl
+/// uses `namespace.name` and the node's clock).
+fn new_node(context: &Context, name: NodeName, enable_rosout: bool) -> Result<Node, String> {
+    let options = NodeOptions::new().start_parameter_services(false);
+    match context {
+        Context::Dds(c) => c
+            .new_node(name, options.enable_rosout(enable_rosout))
+            .map(Node::Dds)
+            .map_err(|e| e.to_string()),
+        #[cfg(feature = "zenoh")]
+        Context::Zenoh(c) => {
+            let node = c
+                .new_node(name, options.enable_rosout(false))
+                .map_err(|e| e.to_string())?;
+            let rosout = if enable_rosout {
+                let qos = super::qos::rosout();
+                let name = ros2_client::Name::parse("/rosout").map_err(|e| e.to_string())?;
+                let log_type = ros2_client::MessageTypeName::new("rcl_interfaces", "Log");
+                let topic = node.create_topic(&name, log_type, &qos);
+                Some(
+                    node.create_publisher(&topic, Some(qos))
+                        .map_err(|e| format!("/rosout writer: {e}"))?,
+                )
+            } else {
+                None
+            };
+            let (alive, ended) = tokio::sync::oneshot::channel();
+            Ok(Node::Zenoh(Box::new(super::middleware::ZenohNode {
+                node,
+                rosout,
+                _alive: alive,
+                ended: Some(ended),
+            })))
+        }
     }
 }
 

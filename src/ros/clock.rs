@@ -215,7 +215,10 @@ impl NodeClock {
 }
 
 /// Feed `clock` from a `/clock` subscription until the stream ends.
-pub async fn run_clock_feed(subscription: ros2_client::dds::Subscription<Clock>, clock: NodeClock) {
+pub async fn run_clock_feed(
+    subscription: super::middleware::Subscription<Clock>,
+    clock: NodeClock,
+) {
     let stream = subscription.async_stream();
     futures::pin_mut!(stream);
     while let Some(item) = stream.next().await {

@@ -1,5 +1,6 @@
-//! Creating a `ros2_client::dds::Context` (one DDS participant) configured from
-//! the standard ROS 2 environment variables:
+//! Creating a context from the standard ROS 2 environment variables:
+//! `RMW_IMPLEMENTATION` picks the middleware ([`Rmw`]); for DDS, one
+//! participant configured from:
 //!
 //! * `ROS_DOMAIN_ID`: DDS domain, default 0, valid 0..=232 (the ports of
 //!   higher domains do not fit in 16 bits).
@@ -12,12 +13,19 @@
 //!
 //! Localhost mode uses RustDDS `DomainParticipantBuilder::with_only_networks`
 //! with `127.0.0.1`: multicast joins, multicast sends and advertised unicast
-//! locators are limited to loopback. (RustDDS still binds its unicast
-//! sockets to the wildcard address; this is not a firewall.)
+//! locators are limited to loopback, and the patched RustDDS of
+//! `crates/rustdds` binds its sockets to loopback too.
+//!
+//! On Zenoh, `ROS_DOMAIN_ID` is the first component of every key
+//! expression, and the session config decides what is reached (rmw_zenoh's
+//! default: the router on localhost); the discovery range variables are
+//! not used, as in rmw_zenoh.
 
 use std::net::{IpAddr, Ipv4Addr};
 
 use rustdds::DomainParticipantBuilder;
+
+use super::middleware::{Context, Rmw};
 
 /// Highest domain id whose RTPS ports fit in 16 bits (ROS allows 0..=232).
 pub const MAX_DOMAIN_ID: u16 = 232;
@@ -63,6 +71,12 @@ pub enum ContextError {
         #[source]
         source: ros2_client::CreateError,
     },
+    /// `RMW_IMPLEMENTATION` is unknown, or names a backend not built.
+    #[error(transparent)]
+    Rmw(#[from] super::middleware::RmwError),
+    /// The Zenoh session cannot be set up.
+    #[error(transparent)]
+    Zenoh(#[from] super::middleware::ZenohError),
 }
 
 /// How far discovery reaches.
@@ -181,9 +195,20 @@ pub fn create_context(config: &ContextConfig) -> Result<ros2_client::dds::Contex
     })
 }
 
-/// Create a context configured from the environment.
-pub fn context_from_env() -> Result<ros2_client::dds::Context, ContextError> {
-    create_context(&ContextConfig::from_env()?)
+/// Create a context configured from the environment, on the middleware
+/// `RMW_IMPLEMENTATION` names ([`Rmw`]): a DDS participant, or a Zenoh
+/// session (`zenoh` feature; [`super::zenoh_session`]).
+pub fn context_from_env() -> Result<Context, ContextError> {
+    let config = ContextConfig::from_env()?;
+    match Rmw::from_env()? {
+        Rmw::Dds => Ok(Context::Dds(create_context(&config)?)),
+        #[cfg(feature = "zenoh")]
+        Rmw::Zenoh => Ok(Context::Zenoh(super::zenoh_session::context_from_env(
+            config.domain_id,
+        )?)),
+        #[cfg(not(feature = "zenoh"))]
+        Rmw::Zenoh => Err(super::middleware::RmwError::ZenohNotBuilt.into()),
+    }
 }
 
 #[cfg(test)]

@@ -1,10 +1,11 @@
-//! Publishers and subscriptions on resolved, absolute topic names, with
-//! the writer history bounded.
+//! Publishers, subscriptions and servers on resolved, absolute names, on
+//! either backend ([`super::middleware`]), with the DDS writer history
+//! bounded.
 
-use ros2_client::dds::{Context, Node, Publisher, Server, ServiceMapping, Subscription};
 use ros2_client::{Name, ServiceTypeName};
 
 use super::error::RosError;
+use super::middleware::{Context, Node, Publisher, Server, Subscription};
 use super::msg::RosMessage;
 use super::qos::{self, QosProfile};
 
@@ -25,28 +26,40 @@ pub fn create_subscription<M: RosMessage>(
     qos: QosProfile,
 ) -> Result<Subscription<M>, RosError> {
     let what = || format!("subscription on {topic} ({})", M::ros_type_string());
-    let t = node
-        .create_topic(&ros_name(topic)?, M::type_name(), &qos)
-        .map_err(|source| RosError::Create {
-            what: what(),
-            source,
-        })?;
-    node.create_subscription::<M>(&t, Some(qos))
-        .map_err(|source| RosError::Create {
-            what: what(),
-            source,
-        })
+    let create_error = |source| RosError::Create {
+        what: what(),
+        source,
+    };
+    let name = ros_name(topic)?;
+    match node {
+        Node::Dds(n) => {
+            let t = n
+                .create_topic(&name, M::type_name(), &qos)
+                .map_err(create_error)?;
+            n.create_subscription::<M>(&t, Some(qos))
+                .map(Subscription::Dds)
+                .map_err(create_error)
+        }
+        #[cfg(feature = "zenoh")]
+        Node::Zenoh(z) => {
+            let t = z.node.create_topic(&name, M::type_name(), &qos);
+            z.node
+                .create_subscription::<M>(&t, Some(qos))
+                .map(Subscription::Zenoh)
+                .map_err(create_error)
+        }
+    }
 }
 
 /// Create a publisher on an already resolved, absolute topic name, in
 /// `context` (the node's own).
 ///
-/// The writer's history is bounded by [`qos::WRITER_MAX_SAMPLES`]: RustDDS
-/// 0.15 otherwise keeps up to 8192 samples per reliable writer whenever a
-/// matched reader is best-effort or no reader is matched (neither ever
-/// acknowledges), whatever the keep-last depth. `ros2-client`'s
-/// [`QosProfile`] cannot carry `ResourceLimits`, but the writer inherits the
-/// topic's QoS, so the topic is created here with them.
+/// On DDS the writer's history is bounded by [`qos::WRITER_MAX_SAMPLES`]:
+/// RustDDS 0.15 otherwise keeps up to 8192 samples per reliable writer
+/// whenever a matched reader is best-effort or no reader is matched
+/// (neither ever acknowledges), whatever the keep-last depth.
+/// `ros2-client`'s [`QosProfile`] cannot carry `ResourceLimits`, but the
+/// writer inherits the topic's QoS, so the topic is created here with them.
 pub fn create_publisher<M: RosMessage>(
     context: &Context,
     node: &mut Node,
@@ -66,24 +79,42 @@ pub fn create_publisher<M: RosMessage>(
             reason: "must be absolute (resolve it first)".to_string(),
         }));
     }
-    // ROS 2's DDS name of a topic: "rt" + the absolute name.
-    let dds_name = format!("rt{topic}");
-    let t = context
-        .domain_participant()
-        .create_topic(
-            dds_name,
-            M::type_name().dds_msg_type(),
-            &qos::writer_policies(&qos),
-            rustdds::TopicKind::NoKey,
-        )
-        .map_err(|e| create_error(e.into()))?;
-    node.create_publisher::<M>(&t, Some(qos))
-        .map_err(create_error)
+    match (context, node) {
+        (Context::Dds(c), Node::Dds(n)) => {
+            // ROS 2's DDS name of a topic: "rt" + the absolute name.
+            let dds_name = format!("rt{topic}");
+            let t = c
+                .domain_participant()
+                .create_topic(
+                    dds_name,
+                    M::type_name().dds_msg_type(),
+                    &qos::writer_policies(&qos),
+                    rustdds::TopicKind::NoKey,
+                )
+                .map_err(|e| create_error(e.into()))?;
+            n.create_publisher::<M>(&t, Some(qos))
+                .map(Publisher::Dds)
+                .map_err(create_error)
+        }
+        #[cfg(feature = "zenoh")]
+        (Context::Zenoh(_), Node::Zenoh(z)) => {
+            let t = z.node.create_topic(&ros_name(topic)?, M::type_name(), &qos);
+            z.node
+                .create_publisher::<M>(&t, Some(qos))
+                .map(Publisher::Zenoh)
+                .map_err(create_error)
+        }
+        #[cfg(feature = "zenoh")]
+        _ => Err(RosError::Node {
+            node: topic.to_string(),
+            reason: "a node and a context of different middlewares".to_string(),
+        }),
+    }
 }
 
 /// A server of `package/srv/type_name` named `service` under the node
-/// `fqn` (`/vessel/los_guidance/get_state`), with the request/reply mapping
-/// rclpy and rclcpp use on Fast DDS.
+/// `fqn` (`/vessel/los_guidance/get_state`): on DDS with the request/reply
+/// mapping rclpy and rclcpp use on Fast DDS, on Zenoh a queryable.
 ///
 /// # Errors
 /// The name is invalid or the entities cannot be created.
@@ -102,17 +133,29 @@ where
         node: fqn.to_string(),
         reason: format!("service name {service}: {e}"),
     })?;
-    node.create_server(
-        ServiceMapping::Enhanced,
-        &name,
-        &ServiceTypeName::new(package, type_name),
-        qos::service(),
-        qos::service(),
-    )
-    .map_err(|source| RosError::Create {
+    let type_name = ServiceTypeName::new(package, type_name);
+    let create_error = |source| RosError::Create {
         what: format!("service {fqn}/{service}"),
         source,
-    })
+    };
+    match node {
+        Node::Dds(n) => n
+            .create_server(
+                ros2_client::dds::ServiceMapping::Enhanced,
+                &name,
+                &type_name,
+                qos::service(),
+                qos::service(),
+            )
+            .map(Server::Dds)
+            .map_err(create_error),
+        #[cfg(feature = "zenoh")]
+        Node::Zenoh(z) => z
+            .node
+            .create_server(&name, &type_name)
+            .map(Server::Zenoh)
+            .map_err(create_error),
+    }
 }
 
 /// Sends `response` to request `id` of `server`; a failure is logged (the
@@ -128,7 +171,7 @@ pub async fn reply<Req, Resp>(
     Req: ros2_client::Message + Clone + 'static,
     Resp: ros2_client::Message + 'static,
 {
-    if let Err(e) = server.async_send_response(id, response).await {
+    if let Err(e) = server.respond(id, response).await {
         log::warn!("{fqn}: {what} reply: {e}");
     }
 }

@@ -1,5 +1,6 @@
-//! ROS 2 plumbing on top of `ros2-client` (pure Rust, RustDDS):
-//! command-line arguments, parameters, DDS context from the environment,
+//! ROS 2 plumbing on top of `ros2-client` (pure Rust: RustDDS, or Zenoh
+//! with the `zenoh` feature; [`middleware`]): command-line arguments,
+//! parameters, the context from the environment,
 //! QoS profiles, message types, a sim-time clock and node helpers.
 //!
 //! Typical node start-up:
@@ -36,6 +37,7 @@ pub mod context;
 pub mod endpoints;
 pub mod error;
 pub mod lifecycle;
+pub mod middleware;
 pub mod msg;
 pub mod names;
 pub mod node;
@@ -45,6 +47,8 @@ pub mod params_file;
 pub mod qos;
 pub mod shutdown;
 pub mod watchdog;
+#[cfg(feature = "zenoh")]
+pub mod zenoh_session;
 
 pub use crate::param::ParamError;
 pub use args::{ArgsError, ParamOverride, ParamSource, Remap, RosArgs};
@@ -52,6 +56,7 @@ pub use builder::{NodeBuilder, ParamCheck};
 pub use clock::{ClockMode, NodeClock, SimClock};
 pub use context::{context_from_env, create_context, ContextConfig, ContextError, DiscoveryRange};
 pub use error::RosError;
+pub use middleware::{Context, Publisher, Rmw, Server, Subscription};
 pub use msg::RosMessage;
 pub use node::RosNode;
 pub use param::{ParamValue, ParamValueError};

@@ -1,10 +1,10 @@
-//! [`RosNode`]: a `ros2_client::Node` with its arguments, a sim-time-aware
-//! clock, parameters, `/rosout` and its background tasks. Built by
-//! [`NodeBuilder`](super::NodeBuilder).
+//! [`RosNode`]: a node of either middleware ([`super::middleware`]) with
+//! its arguments, a sim-time-aware clock, parameters, `/rosout` and its
+//! background tasks. Built by [`NodeBuilder`](super::NodeBuilder).
 
 use std::future::Future;
 
-use ros2_client::dds::{Context, Node, Publisher, Subscription};
+use super::middleware::{Context, Node, Publisher, Rmw, Subscription};
 
 use super::args::RosArgs;
 use super::clock::{run_clock_feed, NodeClock};
@@ -17,7 +17,7 @@ use crate::param::{ParamError, ParamValue};
 
 pub use super::param_server::USE_SIM_TIME;
 
-/// A `ros2_client::Node` with its arguments, clock and `/clock` feed.
+/// A node with its arguments, clock and `/clock` feed.
 pub struct RosNode {
     node: Node,
     context: Context,
@@ -93,9 +93,14 @@ impl RosNode {
         &mut self.node
     }
 
-    /// The context (DDS participant) of this node.
+    /// The context (DDS participant or Zenoh session) of this node.
     pub fn context(&self) -> &Context {
         &self.context
+    }
+
+    /// The middleware this node runs on.
+    pub fn rmw(&self) -> Rmw {
+        self.context.rmw()
     }
 
     /// The parsed arguments.
@@ -240,7 +245,6 @@ impl RosNode {
     /// logger name (`vessel.los_guidance`), if the node's log level lets
     /// `level` through (`--log-level`, `RUST_LOG`), as rcl does for both.
     pub fn log(&self, level: ros2_client::ros2::LogLevel, message: &str) {
-        use ros2_client::dds::RosoutRaw;
         use ros2_client::ros2::LogLevel;
         let lvl = match level {
             LogLevel::Fatal | LogLevel::Error => log::Level::Error,
@@ -252,13 +256,12 @@ impl RosNode {
             return;
         }
         log::log!(lvl, "[{}] {message}", self.logger_name);
-        self.node.rosout_raw(
+        self.node.rosout(
             self.now_or_wall(),
             level,
             &self.logger_name,
             message,
             file!(),
-            "",
             line!(),
         );
     }
@@ -311,8 +314,8 @@ impl RosNode {
     }
 
     /// The background work of this node as one future: `ros2-client`'s
-    /// spinner (discovery), our parameter services and, with `use_sim_time`
-    /// at start, the `/clock` feed. It ends when the node is dropped. Can be
+    /// spinner (DDS discovery; nothing on Zenoh), our parameter services
+    /// and, with `use_sim_time` at start, the `/clock` feed. It ends when the node is dropped. Can be
     /// taken only once.
     pub fn background(&mut self) -> Result<impl Future<Output = ()> + Send + 'static, RosError> {
         let fqn = self.fully_qualified_name();
@@ -322,17 +325,15 @@ impl RosNode {
         self.background_taken = true;
         let clock_subscription = self.clock_subscription.take();
         let services = self.param_services.take();
-        let spinner = self.node.spinner().map_err(|source| RosError::Create {
-            what: format!("spinner for {fqn}"),
-            source,
-        })?;
+        let spin = self
+            .node
+            .background(&fqn)
+            .map_err(|source| RosError::Create {
+                what: format!("spinner for {fqn}"),
+                source,
+            })?;
         let clock = self.clock.clone();
         Ok(async move {
-            let spin = async move {
-                if let Err(e) = spinner.spin().await {
-                    log::error!("{fqn}: spinner failed: {e}");
-                }
-            };
             let feed = async move {
                 match clock_subscription {
                     Some(sub) => run_clock_feed(sub, clock).await,

@@ -15,8 +15,8 @@
 use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex, MutexGuard};
 
+use super::middleware::{Context, Node, Publisher, Server};
 use futures::StreamExt;
-use ros2_client::dds::{Node, Publisher, Server};
 use ros2_client::parameters::raw;
 use ros2_client::rcl_interfaces::{
     DescribeParametersRequest, DescribeParametersResponse, GetParameterTypesRequest,
@@ -293,7 +293,7 @@ impl Parameters {
     /// The publisher cannot be created.
     pub fn new(
         node: &mut Node,
-        context: &ros2_client::dds::Context,
+        context: &Context,
         fqn: &str,
         store: ParamStore,
     ) -> Result<Parameters, RosError> {
@@ -358,12 +358,12 @@ impl ParamServices {
     pub async fn serve(self) {
         let p = &self.params;
         let now = || self.clock.now_secs().unwrap_or(0.0);
-        let mut get = self.get.receive_request_stream();
-        let mut get_types = self.get_types.receive_request_stream();
-        let mut set = self.set.receive_request_stream();
-        let mut set_atomically = self.set_atomically.receive_request_stream();
-        let mut list = self.list.receive_request_stream();
-        let mut describe = self.describe.receive_request_stream();
+        let mut get = self.get.requests();
+        let mut get_types = self.get_types.requests();
+        let mut set = self.set.requests();
+        let mut set_atomically = self.set_atomically.requests();
+        let mut list = self.list.requests();
+        let mut describe = self.describe.requests();
         let fqn = p.node.clone();
         let warn = |what: &str, e: &dyn std::fmt::Display| {
             log::warn!("{fqn}: {what}: {e}");

@@ -82,6 +82,16 @@ pub const fn latched_publisher() -> QosProfile {
         .history(History::KeepLast { depth: 1 })
 }
 
+/// Reliable, transient-local, keep-last 1000, 10 s lifespan: `/rosout`,
+/// as rcl's `rcl_qos_profile_rosout_default`.
+pub const fn rosout() -> QosProfile {
+    QosProfile::publisher_default()
+        .reliability_reliable(WhenFull::Wait(PUBLISH_MAX_BLOCK))
+        .durability(Durability::TransientLocal)
+        .history(History::KeepLast { depth: 1000 })
+        .lifespan(Some(std::time::Duration::from_secs(10)))
+}
+
 /// Best-effort, volatile, keep-last 10: the default for our subscriptions;
 /// matches reliable and best-effort publishers.
 pub const fn subscription() -> QosProfile {

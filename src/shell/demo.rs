@@ -182,9 +182,7 @@ pub fn run_demo(opts: &DemoOptions) -> Result<DemoResult, NodeError> {
         spawn(&opts.exe, "guidance-node", &guidance_args, &guidance_log)?,
         spawn(&opts.exe, "vessel-sim-node", &sim_args, &sim_log)?,
     ]);
-    let rt = tokio::runtime::Builder::new_current_thread()
-        .enable_all()
-        .build()?;
+    let rt = crate::ros::middleware::tokio_runtime()?;
     rt.block_on(watch(opts))
 }
 

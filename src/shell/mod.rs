@@ -217,9 +217,7 @@ fn now_s(node: &RosNode) -> f64 {
 }
 
 fn runtime() -> Result<tokio::runtime::Runtime, NodeError> {
-    Ok(tokio::runtime::Builder::new_current_thread()
-        .enable_all()
-        .build()?)
+    Ok(crate::ros::middleware::tokio_runtime()?)
 }
 
 /// Logs a publish failure; publishing never stops the loop.

@@ -2,7 +2,7 @@
 //! the event loops create their endpoints under these names, `--help` lists
 //! them, and `msg_config/topics.yaml` says the same (a test keeps it so).
 
-use ros2_client::dds::{Publisher, Subscription};
+use crate::ros::{Publisher, Subscription};
 
 use crate::ros::msg::RosMessage;
 use crate::ros::qos::{self, QosProfile};

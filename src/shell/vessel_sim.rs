@@ -5,9 +5,9 @@
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
+use crate::ros::{Publisher, Subscription};
 use adaptive_los_core::HullParams;
 use futures::StreamExt;
-use ros2_client::dds::{Publisher, Subscription};
 use ros2_client::ros2::LogLevel;
 
 use super::cli::NodeHelp;

@@ -20,8 +20,8 @@ use adaptive_los::ros::msg::{
     Pose, PoseStamped, Quaternion, Time, Twist, TwistStamped, Vector3, Vector3Stamped,
 };
 use adaptive_los::ros::{qos, NodeBuilder, RosArgs, RosMessage, RosNode};
+use adaptive_los::ros::{Publisher, Subscription};
 use futures::StreamExt;
-use ros2_client::{Publisher, Subscription};
 use serde::{Deserialize, Serialize};
 
 /// True inside `tests/run_all.sh`'s (or `private-net`'s) namespace; prints

@@ -3,8 +3,8 @@
 //! `get_transition_graph` under the node's name, and the
 //! `transition_event` topic, around a [`StateMachine`].
 
+use crate::ros::middleware::{Publisher, Server};
 use futures::StreamExt;
-use ros2_client::dds::{Publisher, Server};
 
 use super::{Callback, Outcome, State, StateMachine, Transition, GRAPH};
 use crate::ros::endpoints::{create_server, reply};
@@ -138,11 +138,11 @@ impl LifecycleServices {
             // Requests are taken one at a time: a transition runs to its end
             // before the next request is read.
             let request = {
-                let mut change = self.change_state.receive_request_stream();
-                let mut get = self.get_state.receive_request_stream();
-                let mut states = self.get_available_states.receive_request_stream();
-                let mut transitions = self.get_available_transitions.receive_request_stream();
-                let mut graph = self.get_transition_graph.receive_request_stream();
+                let mut change = self.change_state.requests();
+                let mut get = self.get_state.requests();
+                let mut states = self.get_available_states.requests();
+                let mut transitions = self.get_available_transitions.requests();
+                let mut graph = self.get_transition_graph.requests();
                 futures::select! {
                     r = change.select_next_some() => Request::Change(r),
                     r = get.select_next_some() => Request::Get(r),
@@ -237,7 +237,7 @@ impl LifecycleServices {
     }
 }
 
-type Received<T> = Result<(ros2_client::RmwRequestId, T), ros2_client::ReadError>;
+type Received<T> = crate::ros::middleware::Request<T>;
 
 enum Request {
     Change(Received<ChangeStateRequest>),

@@ -1,0 +1,217 @@
+//! A Zenoh session configured as rmw_zenoh configures one (`zenoh`
+//! feature):
+//!
+//! * `ZENOH_SESSION_CONFIG_URI`: a JSON5 session config file; unset, the
+//!   essentials of rmw_zenoh's `DEFAULT_RMW_ZENOH_SESSION_CONFIG.json5`
+//!   (below): a peer that connects to a router on `tcp/localhost:7447`,
+//!   listens on loopback, and finds other peers through the router's
+//!   gossip, not multicast.
+//! * `ZENOH_CONFIG_OVERRIDE`: `key=value` JSON5 assignments, `;`-separated,
+//!   applied on top (`mode="client";connect/endpoints=["tcp/10.0.0.2:7447"]`).
+//! * `ZENOH_ROUTER_CHECK_ATTEMPTS`: how many times (100 ms apart) to look
+//!   for a router before giving up; unset or 0: wait for one for ever; a
+//!   negative number: do not look.
+//! * `ROS_DOMAIN_ID`: the first component of every key expression.
+//!
+//! ros2-client's own defaults differ from rmw_zenoh's (no router endpoint,
+//! no router check), hence this module.
+
+use std::time::{Duration, Instant};
+
+use zenoh::Wait;
+
+use super::middleware::ZenohError;
+
+/// rmw_zenoh's session defaults, the keys that matter for discovery and
+/// delivery (the rest are Zenoh's defaults already).
+const RMW_ZENOH_SESSION_DEFAULTS: &str = r#"{
+  mode: "peer",
+  connect: { endpoints: ["tcp/localhost:7447"] },
+  listen: { endpoints: ["tcp/localhost:0"] },
+  scouting: {
+    multicast: { enabled: false },
+    gossip: { enabled: true, multihop: false, autoconnect: { router: [], peer: ["router", "peer"] } },
+  },
+  timestamping: { enabled: { router: true, peer: true, client: false } },
+  queries_default_timeout: 10000,
+}"#;
+
+/// How often the router check looks (rmw_zenoh's interval).
+const ROUTER_CHECK_INTERVAL: Duration = Duration::from_millis(100);
+
+/// The router check of `ZENOH_ROUTER_CHECK_ATTEMPTS` (`None`: unset).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RouterCheck {
+    /// Look until a router answers.
+    Forever,
+    /// Look this many times, then fail.
+    Attempts(u64),
+    /// Do not look (a peer that needs no router).
+    Skip,
+}
+
+impl RouterCheck {
+    /// From the variable's value, as rmw_zenoh reads it, except that a
+    /// value that is not an integer is an error here (rmw_zenoh's `strtol`
+    /// takes it for 0).
+    ///
+    /// # Errors
+    /// Not an integer.
+    pub fn from_var(value: Option<&str>) -> Result<RouterCheck, ZenohError> {
+        let Some(v) = value.map(str::trim).filter(|s| !s.is_empty()) else {
+            return Ok(RouterCheck::Forever);
+        };
+        let n: i64 = v.parse().map_err(|_| ZenohError::BadRouterCheckAttempts {
+            value: v.to_string(),
+        })?;
+        Ok(match n {
+            0 => RouterCheck::Forever,
+            n if n < 0 => RouterCheck::Skip,
+            n => RouterCheck::Attempts(n.unsigned_abs()),
+        })
+    }
+}
+
+fn zenoh_error(what: &str, e: impl std::fmt::Display) -> ZenohError {
+    ZenohError::Session(format!("{what}: {e}"))
+}
+
+/// The session config from `ZENOH_SESSION_CONFIG_URI` and
+/// `ZENOH_CONFIG_OVERRIDE` (given as values; `None`: unset).
+///
+/// # Errors
+/// The file cannot be read or parsed, or an override is malformed.
+pub fn session_config(
+    config_uri: Option<&str>,
+    overrides: Option<&str>,
+) -> Result<zenoh::Config, ZenohError> {
+    let mut config = match config_uri.map(str::trim).filter(|s| !s.is_empty()) {
+        Some(path) => zenoh::Config::from_file(path)
+            .map_err(|e| zenoh_error(&format!("ZENOH_SESSION_CONFIG_URI={path:?}"), e))?,
+        None => zenoh::Config::from_json5(RMW_ZENOH_SESSION_DEFAULTS)
+            .map_err(|e| zenoh_error("rmw_zenoh's default session config", e))?,
+    };
+    for entry in overrides
+        .unwrap_or_default()
+        .split(';')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+    {
+        let (key, value) = entry.split_once('=').ok_or_else(|| {
+            ZenohError::Session(format!(
+                "ZENOH_CONFIG_OVERRIDE entry {entry:?} is not key=value"
+            ))
+        })?;
+        config
+            .insert_json5(key.trim(), value.trim())
+            .map_err(|e| zenoh_error(&format!("ZENOH_CONFIG_OVERRIDE {key:?}"), e))?;
+    }
+    Ok(config)
+}
+
+/// A Zenoh context for `domain_id` from the environment, after the router
+/// check.
+///
+/// # Errors
+/// A bad variable, a session that cannot open, or no router in time.
+pub fn context_from_env(domain_id: u16) -> Result<ros2_client::zenoh::Context, ZenohError> {
+    let var = |k: &str| std::env::var(k).ok();
+    let check = RouterCheck::from_var(var("ZENOH_ROUTER_CHECK_ATTEMPTS").as_deref())?;
+    let config = session_config(
+        var("ZENOH_SESSION_CONFIG_URI").as_deref(),
+        var("ZENOH_CONFIG_OVERRIDE").as_deref(),
+    )?;
+    let options = ros2_client::zenoh::ContextOptions::new()
+        .domain_id(domain_id)
+        .zenoh_config(config);
+    let context = ros2_client::zenoh::Context::with_options(options)
+        .map_err(|e| zenoh_error("cannot open the Zenoh session", e))?;
+    wait_for_router(context.session(), check)?;
+    Ok(context)
+}
+
+/// rmw_zenoh's router check: is a router connected to this session?
+fn wait_for_router(session: &zenoh::Session, check: RouterCheck) -> Result<(), ZenohError> {
+    let limit = match check {
+        RouterCheck::Skip => return Ok(()),
+        RouterCheck::Forever => u64::MAX,
+        RouterCheck::Attempts(n) => n,
+    };
+    let start = Instant::now();
+    let mut next_warning = Duration::from_secs(1);
+    for _ in 0..limit {
+        let routers = session.info().routers_zid().wait().count();
+        if routers > 0 {
+            log::info!(
+                "connected to a Zenoh router after {:.1} s",
+                start.elapsed().as_secs_f64()
+            );
+            return Ok(());
+        }
+        if start.elapsed() >= next_warning {
+            log::warn!(
+                "no Zenoh router yet after {:.0} s (start one: see the README, \"Zenoh\"; ZENOH_ROUTER_CHECK_ATTEMPTS bounds the wait)",
+                start.elapsed().as_secs_f64()
+            );
+            next_warning *= 4;
+        }
+        std::thread::sleep(ROUTER_CHECK_INTERVAL);
+    }
+    Err(ZenohError::NoRouter { attempts: limit })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn router_check_attempts_as_rmw_zenoh_reads_them() {
+        let r = |v| RouterCheck::from_var(v).unwrap();
+        assert_eq!(r(None), RouterCheck::Forever);
+        assert_eq!(r(Some("")), RouterCheck::Forever);
+        assert_eq!(r(Some("0")), RouterCheck::Forever);
+        assert_eq!(r(Some("-1")), RouterCheck::Skip);
+        assert_eq!(r(Some(" 20 ")), RouterCheck::Attempts(20));
+        let e = RouterCheck::from_var(Some("ten")).unwrap_err().to_string();
+        assert!(
+            e.contains("ZENOH_ROUTER_CHECK_ATTEMPTS") && e.contains("ten"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn default_session_is_a_peer_of_the_local_router() {
+        let c = session_config(None, None).unwrap();
+        assert_eq!(c.get_json("mode").unwrap(), r#""peer""#);
+        assert_eq!(
+            c.get_json("connect/endpoints").unwrap(),
+            r#"["tcp/localhost:7447"]"#
+        );
+        assert_eq!(c.get_json("scouting/multicast/enabled").unwrap(), "false");
+        assert_eq!(c.get_json("scouting/gossip/enabled").unwrap(), "true");
+    }
+
+    #[test]
+    fn overrides_apply_on_top_and_bad_ones_are_refused() {
+        let c = session_config(
+            None,
+            Some(r#"mode="client"; connect/endpoints=["tcp/10.0.0.2:7447"]"#),
+        )
+        .unwrap();
+        assert_eq!(c.get_json("mode").unwrap(), r#""client""#);
+        assert_eq!(
+            c.get_json("connect/endpoints").unwrap(),
+            r#"["tcp/10.0.0.2:7447"]"#
+        );
+        let e = session_config(None, Some("mode")).unwrap_err().to_string();
+        assert!(e.contains("not key=value"), "{e}");
+        let e = session_config(None, Some("no/such/key=1"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("ZENOH_CONFIG_OVERRIDE"), "{e}");
+        let e = session_config(Some("/nonexistent.json5"), None)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("ZENOH_SESSION_CONFIG_URI"), "{e}");
+    }
+}

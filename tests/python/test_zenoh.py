@@ -1,0 +1,253 @@
+"""Sim + guidance over Zenoh (`RMW_IMPLEMENTATION=rmw_zenoh_cpp`, the
+`zenoh` feature) through a Zenoh router, watched by an independent Zenoh
+client (`eclipse-zenoh`, tests/python/zenoh_harness.py): the Section VI
+closed loop converges as over DDS; the topics are under rmw_zenoh's key
+expressions with CDR payloads; the nodes' liveliness tokens are there; the
+parameter and lifecycle services answer.
+
+Needs `eclipse-zenoh` (the Kilted venv has it) and binaries built with
+`--features zenoh` (tests/run_all.sh builds them so).
+"""
+
+import math
+import time
+
+import pytest
+
+zenoh = pytest.importorskip("zenoh", reason="eclipse-zenoh is in the Kilted venv only")
+
+from conftest import RustNode  # noqa: E402
+from node_harness import (  # noqa: E402
+    CURRENT_DIRECTION_DEG,
+    CURRENT_SPEED,
+    GUIDANCE_NODE,
+    UP_PATTERN,
+    guidance_bin,
+    sim_bin,
+    wrap_deg,
+)
+from zenoh_harness import (  # noqa: E402
+    CdrReader,
+    CdrWriter,
+    Taps,
+    call,
+    data_key,
+    float64,
+    liveliness_keys,
+    open_client,
+    parse_attachment,
+    start_router,
+    type_hash,
+    vector3_stamped,
+    wait_for_port,
+    zenoh_env,
+)
+
+DOMAIN = 71
+PORT = 17471
+T_END_S = 250.0
+WINDOW_S = 20.0
+PLACEHOLDER_HASH = "RIHS01_" + "0" * 64
+G = "/vessel/guidance"
+TOPICS = [f"{G}/heading_ref", f"{G}/surge_ref", f"{G}/current/speed", f"{G}/current/direction",
+          f"{G}/current/velocity", f"{G}/tracking_error", "/vessel/sim/current_truth", "/vessel/nav/position"]
+
+
+def start_node(binary, *ros_args):
+    node = RustNode([binary, "--ros-args", *ros_args], env=zenoh_env(DOMAIN, PORT), ready_pattern=UP_PATTERN)
+    assert "no Zenoh backend" not in node.output(), "binaries built without --features zenoh"
+    return node
+
+
+@pytest.fixture(scope="module")
+def router():
+    r = start_router(PORT)
+    wait_for_port(PORT)
+    yield r
+    r.stop()
+
+
+@pytest.fixture(scope="module")
+def client(router):
+    s = open_client(PORT)
+    yield s
+    s.close()
+
+
+@pytest.fixture(scope="module")
+def closed_loop(client):
+    """Section VI to T_END_S of sim time at time_scale 10; the guidance node
+    stays up afterwards for the service tests."""
+    taps = Taps(client, DOMAIN, TOPICS)
+    guidance = start_node(guidance_bin(), "-p", "use_sim_time:=true")
+    sim = None
+    try:
+        sim = start_node(sim_bin(), "-p", "time_scale:=10.0")
+        t0 = time.monotonic()
+
+        def sim_time():
+            last = taps.latest(f"{G}/tracking_error")
+            return vector3_stamped(last[2])[0] if last else 0.0
+
+        taps.wait(lambda: sim_time() >= T_END_S, 150.0, f"sim time reaching {T_END_S} s over Zenoh")
+        wall_s = time.monotonic() - t0
+        assert sim.stop() == 0, sim.output()
+        sim_out = sim.output()
+        sim = None
+        time.sleep(0.5)
+        yield {"taps": taps, "wall_s": wall_s, "guidance": guidance, "sim_output": sim_out}
+    finally:
+        if sim is not None:
+            sim.stop()
+        taps.close()
+        print(guidance.output()[-3000:])
+        guidance.stop()
+
+
+def test_closed_loop_converges_over_zenoh(closed_loop):
+    taps = closed_loop["taps"]
+    errors = [vector3_stamped(p) for _, _, p, _ in taps.samples[f"{G}/tracking_error"]]
+    velocity = [vector3_stamped(p) for _, _, p, _ in taps.samples[f"{G}/current/velocity"]]
+    speed = float64(taps.latest(f"{G}/current/speed")[2])
+    direction_deg = math.degrees(float64(taps.latest(f"{G}/current/direction")[2]))
+    t_end, _, (xe, ye, _) = errors[-1]
+    print(
+        f"Zenoh closed loop: t={t_end:.2f} s sim in {closed_loop['wall_s']:.1f} s wall; "
+        f"Uc_hat={speed:.6f} m/s beta_c_hat={direction_deg:.4f} deg xe={xe:.3e} ye={ye:.3e} m; "
+        f"{len(errors)} tracking_error samples"
+    )
+    # The sim's truth (published once at start, latched on DDS).
+    truth = taps.samples["/vessel/sim/current_truth"]
+    assert truth, "no /vessel/sim/current_truth over Zenoh"
+    _, _, (tx, ty, _) = vector3_stamped(truth[-1][2])
+    assert math.hypot(tx, ty) == pytest.approx(CURRENT_SPEED, abs=1e-9)
+    assert math.degrees(math.atan2(ty, tx)) == pytest.approx(CURRENT_DIRECTION_DEG, abs=1e-9)
+    # The same bounds as over DDS (test_nodes_closed_loop.py).
+    assert abs(speed - CURRENT_SPEED) < 0.02, f"Uc_hat = {speed}"
+    assert abs(wrap_deg(direction_deg - CURRENT_DIRECTION_DEG)) < 1.0
+    assert abs(xe) < 0.1 and abs(ye) < 0.1
+    window = [(t, v) for t, _, v in velocity if t >= t_end - WINDOW_S]
+    assert len(window) > 0.5 * WINDOW_S * 20
+    worst_speed = max(abs(math.hypot(x, y) - CURRENT_SPEED) for _, (x, y, _) in window)
+    worst_dir = max(abs(wrap_deg(math.degrees(math.atan2(y, x)) - CURRENT_DIRECTION_DEG)) for _, (x, y, _) in window)
+    worst_ye = max(abs(v[1]) for t, _, v in errors if t >= t_end - WINDOW_S)
+    print(f"last {WINDOW_S} s: max |Uc_hat-1|={worst_speed:.2e} max |beta_c_hat+40|={worst_dir:.2e} deg max |ye|={worst_ye:.2e}")
+    assert worst_speed < 0.02 and worst_dir < 1.0 and worst_ye < 0.1
+    # 20 Hz sim stamps, increasing, hardly a step lost (Zenoh is reliable here).
+    stamps = [t for t, _, _ in errors]
+    assert all(b > a for a, b in zip(stamps, stamps[1:]))
+    assert min(round(b - a, 6) for a, b in zip(stamps, stamps[1:])) == pytest.approx(0.05, abs=1e-6)
+    assert len(stamps) >= 0.95 * (T_END_S / 0.05), f"{len(stamps)} steps answered"
+
+
+def test_heading_ref_is_under_rmw_zenohs_key_with_a_cdr_payload(closed_loop):
+    """A C++ rmw_zenoh node subscribes to the key with the type's REP-2016
+    hash; heading_ref carries exactly the hash the Kilted wheels install."""
+    taps = closed_loop["taps"]
+    samples = taps.samples[f"{G}/heading_ref"]
+    assert len(samples) >= 0.95 * (T_END_S / 0.05)
+    _, key, payload, att = samples[-1]
+    assert key == data_key(DOMAIN, f"{G}/heading_ref", "std_msgs", "msg", "Float64"), key
+    assert len(payload) == 12 and payload[:4] == b"\x00\x01\x00\x00", payload
+    psi_d = float64(payload)
+    assert -math.pi <= psi_d <= math.pi
+    # Near the path's course once converged: chi_p = atan2(200, 60), crab angle for the current.
+    assert abs(math.degrees(psi_d - math.atan2(200.0, 60.0))) < 20.0, math.degrees(psi_d)
+    seqs = [parse_attachment(a)[0] for _, _, _, a in samples[-20:]]
+    assert seqs == list(range(seqs[0], seqs[0] + 20)), seqs
+    gids = {parse_attachment(a)[2] for _, _, _, a in samples}
+    assert len(gids) == 1, "one writer"
+    # surge_ref and the current estimate (Float64) have the real hash too.
+    for t in ("surge_ref", "current/speed", "current/direction"):
+        key = taps.latest(f"{G}/{t}")[1]
+        assert key == data_key(DOMAIN, f"{G}/{t}", "std_msgs", "msg", "Float64"), key
+
+
+def test_geometry_msgs_topics_carry_ros2_clients_placeholder_hash(closed_loop):
+    """ros2-client 0.12.1 knows the REP-2016 hashes of std_msgs scalars,
+    rcl_interfaces and a few more, not of geometry_msgs: its writers of
+    those put the all-zero placeholder in the key, so a C++ rmw_zenoh
+    subscriber (which asks for the real hash) does not receive them. Our
+    own readers take any hash. This pins the upstream gap (README, "Zenoh")."""
+    taps = closed_loop["taps"]
+    for topic, pkg, name in (
+        (f"{G}/tracking_error", "geometry_msgs", "Vector3Stamped"),
+        ("/vessel/nav/position", "geometry_msgs", "PointStamped"),
+    ):
+        key = taps.latest(topic)[1]
+        assert key == data_key(DOMAIN, topic, pkg, "msg", name, PLACEHOLDER_HASH), key
+        assert key.rsplit("/", 1)[1] != type_hash(pkg, "msg", name)
+
+
+def test_liveliness_tokens_announce_the_node_and_its_entities(closed_loop, client):
+    keys = liveliness_keys(client, DOMAIN)
+    nodes = [k for k in keys if k.split("/")[5] == "NN"]
+    assert any(k.endswith("/%/%vessel/los_guidance") for k in nodes), nodes
+    pubs = [k.split("/") for k in keys if k.split("/")[5] == "MP"]
+    heading = [p for p in pubs if p[9] == "%vessel%guidance%heading_ref"]
+    assert heading, [p[9] for p in pubs]
+    assert heading[0][8] == "los_guidance" and heading[0][10] == "std_msgs::msg::dds_::Float64_"
+    assert heading[0][11] == type_hash("std_msgs", "msg", "Float64")
+    services = {k.split("/")[9] for k in keys if k.split("/")[5] == "SS"}
+    for s in ("get_parameters", "set_parameters", "list_parameters", "get_state", "change_state"):
+        assert f"%vessel%los_guidance%{s}" in services, sorted(services)
+
+
+def _srv_key(name, srv, hash_=None):
+    pkg = "lifecycle_msgs" if srv in ("GetState", "ChangeState") else "rcl_interfaces"
+    return data_key(DOMAIN, f"{GUIDANCE_NODE}/{name}", pkg, "srv", srv, hash_ or type_hash(pkg, "srv", srv))
+
+
+def test_parameter_services_answer_over_zenoh(closed_loop, client):
+    w = CdrWriter()
+    w.strings([])
+    w.u64(0)
+    [(_, payload, att)] = call(client, _srv_key("list_parameters", "ListParameters"), w.finish())
+    r = CdrReader(payload)
+    names = r.seq(r.string)
+    assert {"lookahead_m", "k1", "waypoints", "use_sim_time"} <= set(names), names
+    assert parse_attachment(att)[0] == 1, "the reply echoes the request's sequence number"
+
+    def get(name):
+        w = CdrWriter()
+        w.strings([name])
+        [(_, payload, _)] = call(client, _srv_key("get_parameters", "GetParameters"), w.finish(), seq=2)
+        r = CdrReader(payload)
+        return r.seq(r.parameter_value)
+
+    assert get("lookahead_m") == [(3, 50.0)]
+    assert get("waypoints") == [(8, [0.0, 0.0, 60.0, 200.0])]
+    # set_parameters: lookahead_m to 60 m (a double: type 3).
+    w = CdrWriter()
+    w.u32(1)
+    w.string("lookahead_m")
+    w.u8(3)
+    w.u8(0)
+    w.u64(0)
+    w.f64(60.0)
+    w.string("")
+    for _ in range(5):
+        w.u32(0)
+    [(_, payload, _)] = call(client, _srv_key("set_parameters", "SetParameters"), w.finish(), seq=3)
+    r = CdrReader(payload)
+    results = r.seq(lambda: (r.u8() != 0, r.string()))
+    assert results == [(True, "")], results
+    assert get("lookahead_m") == [(3, 60.0)]
+
+
+def _empty_request():
+    """An empty IDL struct has one uint8 member."""
+    w = CdrWriter()
+    w.u8(0)
+    return w.finish()
+
+
+def test_lifecycle_get_state_answers_on_ros2_clients_hash_only(closed_loop, client):
+    """get_state answers `active` on the hash ros2-client declares
+    (lifecycle_msgs is not in its table: the placeholder); a client asking
+    with the real hash, as rmw_zenoh's does, gets no reply (upstream gap)."""
+    replies = call(client, _srv_key("get_state", "GetState", PLACEHOLDER_HASH), _empty_request())
+    [(_, payload, _)] = replies
+    r = CdrReader(payload)
+    assert (r.u8(), r.string()) == (3, "active")
+    assert call(client, _srv_key("get_state", "GetState"), _empty_request(), seq=2, timeout=2.0) == []
