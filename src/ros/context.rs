@@ -211,6 +211,21 @@ pub fn context_from_env() -> Result<Context, ContextError> {
     }
 }
 
+/// [`context_from_env`] for a node's event loop: on Zenoh the wait for a
+/// router does not block the thread, so a signal can end it.
+pub async fn context_from_env_async() -> Result<Context, ContextError> {
+    let config = ContextConfig::from_env()?;
+    match Rmw::from_env()? {
+        Rmw::Dds => Ok(Context::Dds(create_context(&config)?)),
+        #[cfg(feature = "zenoh")]
+        Rmw::Zenoh => Ok(Context::Zenoh(
+            super::zenoh_session::context_from_env_async(config.domain_id).await?,
+        )),
+        #[cfg(not(feature = "zenoh"))]
+        Rmw::Zenoh => Err(super::middleware::RmwError::ZenohNotBuilt.into()),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

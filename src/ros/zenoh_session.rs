@@ -109,12 +109,14 @@ pub fn session_config(
     Ok(config)
 }
 
-/// A Zenoh context for `domain_id` from the environment, after the router
-/// check.
+/// A Zenoh context for `domain_id` from the environment, and the router
+/// check to make on it.
 ///
 /// # Errors
-/// A bad variable, a session that cannot open, or no router in time.
-pub fn context_from_env(domain_id: u16) -> Result<ros2_client::zenoh::Context, ZenohError> {
+/// A bad variable, or a session that cannot open.
+pub fn open_from_env(
+    domain_id: u16,
+) -> Result<(ros2_client::zenoh::Context, RouterCheck), ZenohError> {
     let var = |k: &str| std::env::var(k).ok();
     let check = RouterCheck::from_var(var("ZENOH_ROUTER_CHECK_ATTEMPTS").as_deref())?;
     let config = session_config(
@@ -126,38 +128,89 @@ pub fn context_from_env(domain_id: u16) -> Result<ros2_client::zenoh::Context, Z
         .zenoh_config(config);
     let context = ros2_client::zenoh::Context::with_options(options)
         .map_err(|e| zenoh_error("cannot open the Zenoh session", e))?;
-    wait_for_router(context.session(), check)?;
+    Ok((context, check))
+}
+
+/// [`open_from_env`], then the router check, blocking the thread.
+///
+/// # Errors
+/// As [`open_from_env`], or no router in time.
+pub fn context_from_env(domain_id: u16) -> Result<ros2_client::zenoh::Context, ZenohError> {
+    let (context, check) = open_from_env(domain_id)?;
+    let mut wait = RouterWait::new(check);
+    while !wait.found(context.session())? {
+        std::thread::sleep(ROUTER_CHECK_INTERVAL);
+    }
     Ok(context)
 }
 
-/// rmw_zenoh's router check: is a router connected to this session?
-fn wait_for_router(session: &zenoh::Session, check: RouterCheck) -> Result<(), ZenohError> {
-    let limit = match check {
-        RouterCheck::Skip => return Ok(()),
-        RouterCheck::Forever => u64::MAX,
-        RouterCheck::Attempts(n) => n,
-    };
-    let start = Instant::now();
-    let mut next_warning = Duration::from_secs(1);
-    for _ in 0..limit {
-        let routers = session.info().routers_zid().wait().count();
-        if routers > 0 {
+/// [`context_from_env`] without blocking the thread: a node waiting for
+/// its router still answers SIGINT and SIGTERM.
+///
+/// # Errors
+/// As [`context_from_env`].
+pub async fn context_from_env_async(
+    domain_id: u16,
+) -> Result<ros2_client::zenoh::Context, ZenohError> {
+    let (context, check) = open_from_env(domain_id)?;
+    let mut wait = RouterWait::new(check);
+    while !wait.found(context.session())? {
+        tokio::time::sleep(ROUTER_CHECK_INTERVAL).await;
+    }
+    Ok(context)
+}
+
+/// rmw_zenoh's router check, one look at a time: is a router connected to
+/// this session?
+struct RouterWait {
+    limit: Option<u64>,
+    looks: u64,
+    start: Instant,
+    next_warning: Duration,
+}
+
+impl RouterWait {
+    fn new(check: RouterCheck) -> RouterWait {
+        RouterWait {
+            limit: match check {
+                RouterCheck::Skip => Some(0),
+                RouterCheck::Forever => None,
+                RouterCheck::Attempts(n) => Some(n),
+            },
+            looks: 0,
+            start: Instant::now(),
+            next_warning: Duration::from_secs(1),
+        }
+    }
+
+    /// `Ok(true)`: a router is there (or no check is asked for);
+    /// `Ok(false)`: look again after [`ROUTER_CHECK_INTERVAL`].
+    fn found(&mut self, session: &zenoh::Session) -> Result<bool, ZenohError> {
+        if self.limit == Some(0) {
+            return Ok(true);
+        }
+        if session.info().routers_zid().wait().count() > 0 {
             log::info!(
                 "connected to a Zenoh router after {:.1} s",
-                start.elapsed().as_secs_f64()
+                self.start.elapsed().as_secs_f64()
             );
-            return Ok(());
+            return Ok(true);
         }
-        if start.elapsed() >= next_warning {
+        self.looks += 1;
+        if self.limit.is_some_and(|n| self.looks >= n) {
+            return Err(ZenohError::NoRouter {
+                attempts: self.looks,
+            });
+        }
+        if self.start.elapsed() >= self.next_warning {
             log::warn!(
                 "no Zenoh router yet after {:.0} s (start one: see the README, \"Zenoh\"; ZENOH_ROUTER_CHECK_ATTEMPTS bounds the wait)",
-                start.elapsed().as_secs_f64()
+                self.start.elapsed().as_secs_f64()
             );
-            next_warning *= 4;
+            self.next_warning *= 4;
         }
-        std::thread::sleep(ROUTER_CHECK_INTERVAL);
+        Ok(false)
     }
-    Err(ZenohError::NoRouter { attempts: limit })
 }
 
 #[cfg(test)]

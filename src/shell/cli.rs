@@ -17,7 +17,7 @@ use crate::ros::RosArgs;
 
 /// Default `RUST_LOG` filter of the nodes: our events at INFO, the
 /// middleware's only when something is wrong.
-pub const DEFAULT_LOG_FILTER: &str = "info,rustdds=error,ros2_client=warn";
+pub const DEFAULT_LOG_FILTER: &str = "info,rustdds=error,ros2_client=warn,zenoh=warn";
 
 /// What a node binary says about itself in `--help`.
 pub struct NodeHelp {
@@ -166,6 +166,7 @@ pub fn log_levels(given: &[String], node_logger: &str) -> Result<LogLevels, Node
             Some(l) if l == node_logger => out.node = Some(lvl),
             Some("rustdds") => out.middleware.push(("rustdds", lvl)),
             Some("ros2_client") => out.middleware.push(("ros2_client", lvl)),
+            Some("zenoh") => out.middleware.push(("zenoh", lvl)),
             Some(_) => {}
         }
     }
@@ -206,6 +207,12 @@ const HARMLESS: &[(&str, &str)] = &[
     // (the watchdog found them gone and the node says so at ERROR; see
     // `ros::watchdog`): each removal finds the loop's channel closed.
     ("rustdds::dds::pubsub", "TrySendError::Disconnected"),
+    // A Zenoh session that opens before its router is up (the node waits
+    // for one and says so itself).
+    (
+        "zenoh::net::runtime::orchestrator",
+        "Scouting delay elapsed before start conditions are met",
+    ),
 ];
 
 /// Whether a record is one of [`HARMLESS`].

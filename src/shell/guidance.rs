@@ -14,8 +14,8 @@ use ros2_client::ros2::LogLevel;
 use super::cli::NodeHelp;
 use super::topics::{self, advertise, subscribe};
 use super::{
-    build_node, convert, lock, now_s, prepare, published, runtime, DdsLife, LifeEnd, NodeError,
-    GUIDANCE_NODE_NAME, WATCHDOG_PERIOD,
+    build_node, context_or_signal, convert, lock, now_s, prepare, published, runtime, DdsLife,
+    LifeEnd, NodeError, GUIDANCE_NODE_NAME, WATCHDOG_PERIOD,
 };
 use crate::node::frames::{BodyFrame, WorldFrame};
 use crate::node::guidance::{
@@ -124,7 +124,10 @@ async fn run_dds_life(
     core: &Arc<Mutex<GuidanceNode>>,
     signals: &mut shutdown::ShutdownSignals,
 ) -> Result<LifeEnd, NodeError> {
-    let mut node = build_node(life.args(), config, core)?;
+    let Some(context) = context_or_signal(signals).await? else {
+        return Ok(LifeEnd::Exit);
+    };
+    let mut node = build_node(life.args(), config, core, context)?;
 
     let io = GuidanceIo::new(&mut node, config.pose_input)?;
     let mut lifecycle = LifecycleServices::new(&mut node)?;

@@ -153,8 +153,9 @@ fn build_node<T: NodeLogic>(
     args: RosArgs,
     config: &T::Config,
     core: &Arc<Mutex<T>>,
+    context: crate::ros::Context,
 ) -> Result<RosNode, RosError> {
-    let mut builder = NodeBuilder::new(args);
+    let mut builder = NodeBuilder::new(args).context(context);
     for spec in T::Config::specs() {
         builder = builder.declare_with(spec.name, spec.get(config), spec.descriptor());
     }
@@ -168,6 +169,21 @@ fn build_node<T: NodeLogic>(
             r
         })
         .build()
+}
+
+/// The context of a new life of the middleware side, from the
+/// environment; `None` if a signal came first (a node waiting for its Zenoh
+/// router).
+async fn context_or_signal(
+    signals: &mut crate::ros::ShutdownSignals,
+) -> Result<Option<crate::ros::Context>, RosError> {
+    tokio::select! {
+        c = crate::ros::context::context_from_env_async() => Ok(Some(c?)),
+        sig = signals.recv() => {
+            log::info!("{sig:?} before the middleware was up: exiting");
+            Ok(None)
+        }
+    }
 }
 
 /// Which DDS side a life builds.

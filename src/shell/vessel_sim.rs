@@ -13,8 +13,8 @@ use ros2_client::ros2::LogLevel;
 use super::cli::NodeHelp;
 use super::topics::{self, advertise, subscribe};
 use super::{
-    build_node, lock, prepare, published, runtime, DdsLife, LifeEnd, NodeError, FRAME_ID,
-    SIM_NODE_NAME, WATCHDOG_PERIOD,
+    build_node, context_or_signal, lock, prepare, published, runtime, DdsLife, LifeEnd, NodeError,
+    FRAME_ID, SIM_NODE_NAME, WATCHDOG_PERIOD,
 };
 use crate::node::frames::{quaternion_of_heading, WorldFrame};
 use crate::node::rate_limit::{RateLimiter, Verdict};
@@ -101,7 +101,10 @@ async fn run_dds_life(
     core: &Arc<Mutex<SimNode>>,
     signals: &mut shutdown::ShutdownSignals,
 ) -> Result<LifeEnd, NodeError> {
-    let mut node = build_node(life.args(), config, core)?;
+    let Some(context) = context_or_signal(signals).await? else {
+        return Ok(LifeEnd::Exit);
+    };
+    let mut node = build_node(life.args(), config, core, context)?;
 
     let io = SimIo::new(&mut node, config)?;
     let spinner = node.spawn_background_tokio()?;

@@ -163,20 +163,42 @@ def test_heading_ref_is_under_rmw_zenohs_key_with_a_cdr_payload(closed_loop):
         assert key == data_key(DOMAIN, f"{G}/{t}", "std_msgs", "msg", "Float64"), key
 
 
-def test_geometry_msgs_topics_carry_ros2_clients_placeholder_hash(closed_loop):
-    """ros2-client 0.12.1 knows the REP-2016 hashes of std_msgs scalars,
-    rcl_interfaces and a few more, not of geometry_msgs: its writers of
-    those put the all-zero placeholder in the key, so a C++ rmw_zenoh
-    subscriber (which asks for the real hash) does not receive them. Our
-    own readers take any hash. This pins the upstream gap (README, "Zenoh")."""
-    taps = closed_loop["taps"]
-    for topic, pkg, name in (
-        (f"{G}/tracking_error", "geometry_msgs", "Vector3Stamped"),
-        ("/vessel/nav/position", "geometry_msgs", "PointStamped"),
-    ):
-        key = taps.latest(topic)[1]
-        assert key == data_key(DOMAIN, topic, pkg, "msg", name, PLACEHOLDER_HASH), key
-        assert key.rsplit("/", 1)[1] != type_hash(pkg, "msg", name)
+def test_only_std_msgs_scalars_and_rcl_interfaces_carry_their_real_type_hash(closed_loop, client):
+    """ros2-client 0.12.1 knows the REP-2016 hashes of std_msgs scalars and
+    rcl_interfaces (and a few demo types), not of geometry_msgs, nav_msgs,
+    diagnostic_msgs, lifecycle_msgs or rosgraph_msgs: its entities of those
+    put the all-zero placeholder in their keys and tokens, so a C++
+    rmw_zenoh reader (which asks for the real hash) does not receive them,
+    and a C++ client's request does not reach such a server. Our readers
+    take any hash. This pins the upstream gap (README, "Zenoh") entity by
+    entity, from the guidance node's liveliness tokens."""
+    real, placeholder = set(), set()
+    for k in liveliness_keys(client, DOMAIN):
+        p = k.split("/")
+        if p[5] not in ("MP", "MS", "SS") or p[8] != "los_guidance":
+            continue
+        pkg, kind, _, name = p[10].split("::")
+        entity = (p[5], p[9].replace("%", "/"))
+        if p[11] == type_hash(pkg, kind, name.rstrip("_")):
+            real.add(entity)
+        else:
+            assert p[11] == PLACEHOLDER_HASH, k
+            placeholder.add(entity)
+    print("real hash:", sorted(real))
+    print("placeholder:", sorted(placeholder))
+    node = GUIDANCE_NODE
+    assert real == {
+        *(("MP", f"{G}/{t}") for t in ("heading_ref", "surge_ref", "current/speed", "current/direction")),
+        ("MS", "/vessel/nav/heading"),
+        ("MP", "/parameter_events"),
+        ("MP", "/rosout"),
+        *(("SS", f"{node}/{s}_parameters") for s in ("get", "set", "list", "describe")),
+        ("SS", f"{node}/get_parameter_types"),
+        ("SS", f"{node}/set_parameters_atomically"),
+    }
+    for entity in (("MP", f"{G}/tracking_error"), ("MP", f"{G}/heading_ref_stamped"), ("MS", "/vessel/nav/position"),
+                   ("MS", "/clock"), ("SS", f"{node}/get_state"), ("MP", f"{G}/path_status")):
+        assert entity in placeholder, entity
 
 
 def test_liveliness_tokens_announce_the_node_and_its_entities(closed_loop, client):
