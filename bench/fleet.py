@@ -58,10 +58,20 @@ def read_pidfile(path):
 
 def run_fleet(n, domain, a, logdir, distro):
     e = bl.env(domain, distro)
+    router = None
+    if a.rmw == "zenoh":
+        # One router for the whole fleet, as rmw_zenoh deployments run one
+        # per host; the nodes find each other through its gossip.
+        endpoint = f"tcp/127.0.0.1:{17300 + domain}"
+        router = bl.Proc([bl.venv_python("kilted"), os.path.join(bl.ROOT, "launch_scripts", "zenoh_router.py"),
+                          "--listen", endpoint], e, os.path.join(logdir, f"router_{n}.log"))
+        if not router.wait_ready(timeout=15):
+            raise RuntimeError("zenoh router did not start")
+        e = dict(e, RMW_IMPLEMENTATION="rmw_zenoh_cpp", ZENOH_CONFIG_OVERRIDE=f'connect/endpoints=["{endpoint}"]')
     namespaces = [f"/vessel_{k}" for k in range(1, n + 1)]
     mon_out = os.path.join(logdir, f"monitor_{n}.json")
     me = dict(e)
-    if a.observer == "rust":
+    if a.observer == "rust" or router:
         mon = bl.Proc([bl.FLEET_OBSERVER, "--count", str(n), "--prefix", "/vessel_", "--out", mon_out],
                       me, os.path.join(logdir, f"monitor_{n}.log"))
     else:
@@ -89,6 +99,7 @@ def run_fleet(n, domain, a, logdir, distro):
         mon.stop()
         raise RuntimeError("fleet.sh did not start")
     pids = [p[r] for p in pairs.values() for r in ("sim", "guidance")]
+    router_ticks0 = None
     rss_total, ticks_start, t_ticks = [], None, None
     settle = a.settle
     try:
@@ -96,6 +107,7 @@ def run_fleet(n, domain, a, logdir, distro):
             now = time.monotonic()
             if ticks_start is None and now - t0 >= settle:
                 ticks_start = sum(bl.cpu_ticks(p) for p in pids)
+                router_ticks0 = bl.cpu_ticks(router.pid) if router else None
                 t_ticks = now
             rss_total.append(sum(bl.memory_kb(p)[0] for p in pids))
             time.sleep(1.0)
@@ -109,9 +121,15 @@ def run_fleet(n, domain, a, logdir, distro):
         udp["drops_monitor"] = drops.get(mon.pid, 0)
         udp["drops_sims"] = sum(drops.get(p["sim"], 0) for p in pairs.values())
         udp["drops_guidance"] = sum(drops.get(p["guidance"], 0) for p in pairs.values())
+        router_res = None
+        if router:
+            router_res = dict(cpu_percent_of_one_core=100 * (bl.cpu_ticks(router.pid) - router_ticks0) / bl.CLK_TCK
+                              / (t_end - t_ticks), rss_mb=bl.memory_kb(router.pid)[0] / 1024)
     finally:
         mon.stop()
         fleet.stop(timeout=15)
+        if router:
+            router.stop()
     with open(mon_out) as f:
         m = json.load(f)
     if m.get("clock") == "unix":  # the Rust observer: wall-clock times, map them onto ours
@@ -170,7 +188,7 @@ def run_fleet(n, domain, a, logdir, distro):
     known = [f for f in firsts if f is not None]
     cpu_s = (ticks_end - ticks_start) / bl.CLK_TCK
     return dict(
-        n=n, seconds=a.seconds, settle_s=settle, rate_hz=a.rate,
+        n=n, rmw=a.rmw, router=router_res, seconds=a.seconds, settle_s=settle, rate_hz=a.rate,
         all_first_reference_s=max(firsts) if known and len(known) == len(firsts) else None,
         slowest_observed_first_reference_s=max(known) if known else None,
         median_first_reference_s=statistics.median(known) if known else None,
@@ -195,6 +213,9 @@ def main():
     ap.add_argument("--rate", type=float, default=20.0)
     ap.add_argument("--current-speed", type=float, default=1.0)
     ap.add_argument("--distro", default="jazzy", help="venv of the rclpy monitor")
+    ap.add_argument("--rmw", choices=["dds", "zenoh"], default="dds",
+                    help="zenoh: RMW_IMPLEMENTATION=rmw_zenoh_cpp for every node, one router "
+                         "(launch_scripts/zenoh_router.py, Kilted venv); the observer is the Rust one")
     ap.add_argument("--observer", choices=["rust", "rclpy"], default="rust",
                     help="rust: examples/fleet_observer (ros2-client); rclpy: bench/monitor.py")
     ap.add_argument("--monitor-profile", default=os.path.join(HERE, "fastdds_monitor.xml"),
@@ -211,19 +232,21 @@ def main():
     doc = dict(machine=bl.machine(), results=[])
     for i, n in enumerate(map(int, a.sizes.split())):
         print(f"[fleet] N = {n}: {a.seconds:.0f} s", flush=True)
-        r = run_fleet(n, 60 + i, a, logdir, a.distro)
+        r = run_fleet(n, 60 + i + (20 if a.rmw == "zenoh" else 0), a, logdir, a.distro)
         doc["results"].append(r)
         print(f"  first reference: slowest {r['slowest_observed_first_reference_s']} s, median "
               f"{r['median_first_reference_s']} s ({r['pairs_first_reference_seen']} seen, "
               f"{r['pairs_without_reference']} unknown); observed {r['pairs_observed']}/{n}; "
               f"CPU {r['cpu_percent_of_one_core']:.1f} % of one core; RSS {r['rss_total_mb_max']:.0f} MB; "
-              f"missed rate {r['pairs_missing_rate']}; converged {r['pairs_converged']}/{n}; udp {r['udp']}",
+              f"missed rate {r['pairs_missing_rate']}; converged {r['pairs_converged']}/{n}; udp {r['udp']}; "
+              f"router {r['router']}",
               flush=True)
         bl.write_json(a.out, doc)
     with open("/proc/loadavg") as f:
         doc["machine"]["loadavg_at_end"] = f.read().split()[:3]
     bl.write_json(a.out, doc)
     print()
+    print(f"{a.rmw}:")
     print("| N | first reference, slowest / median (s) | pairs observed | CPU (% of one core) | RSS total (MB) "
           "| per guidance / sim (MB) | pairs missing rate | converged | UDP rcvbuf drops |")
     print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|")

@@ -143,6 +143,118 @@ def run_dds(a):
     return dict(latency_us=lat_us, lost=lost, unmatched=late[0], heading_ref_us=hr_us)
 
 
+def run_zenoh(a):
+    """The DDS mode's schedule and timing over Zenoh, as a C++ rmw_zenoh node
+    would speak it (tests/python/zenoh_harness.py: keys with the real type
+    hash, CDR, attachments): a peer of the router at --zenoh-endpoint, with
+    rmw_zenoh's session defaults, so samples go peer to peer as between
+    nodes."""
+    import threading
+
+    import zenoh
+
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests", "python"))
+    import zenoh_harness as zh
+
+    domain = int(os.environ.get("ROS_DOMAIN_ID", "0"))
+    conf = zenoh.Config.from_json5(
+        '{mode: "peer", listen: {endpoints: ["tcp/127.0.0.1:0"]}, scouting: {multicast: {enabled: false},'
+        ' gossip: {enabled: true, multihop: false, autoconnect: {router: [], peer: ["router", "peer"]}}}}'
+    )
+    conf.insert_json5("connect/endpoints", f'["{a.zenoh_endpoint}"]')
+    session = zenoh.open(conf)
+    ns = a.ns.strip("/")
+    key = lambda topic, pkg, name: zh.data_key(domain, f"{ns}/{topic}", pkg, "msg", name)  # noqa: E731
+    pub_pos = session.declare_publisher(key("nav/position", "geometry_msgs", "PointStamped"))
+    pub_hdg = session.declare_publisher(key("nav/heading", "std_msgs", "Float64"))
+    pub_vel = session.declare_publisher(key("nav/relative_velocity", "geometry_msgs", "TwistStamped"))
+    sent, lat_us, late, hr_times, send_times = {}, [], [0], [], []
+    lock = threading.Lock()
+
+    def on_answer(sample):
+        t = time.perf_counter_ns()
+        stamp, _, _ = zh.vector3_stamped(sample.payload.to_bytes())
+        sec = int(stamp // 1)
+        k_ns = (sec, int(round((stamp - sec) * 1e9)))
+        with lock:
+            t0 = sent.pop(k_ns, None)
+        if t0 is None:
+            late[0] += 1
+            return
+        k, t0 = t0
+        if k >= a.warmup:
+            lat_us.append((t - t0) / 1000.0)
+
+    if a.with_heading_ref:
+        sub = session.declare_subscriber(f"{domain}/{ns}/guidance/heading_ref/*/*",
+                                         lambda s: hr_times.append(time.perf_counter_ns()))
+    else:
+        sub = session.declare_subscriber(f"{domain}/{ns}/guidance/tracking_error/*/*", on_answer)
+
+    # Matched: the target's reader of nav/position and writer of the answer
+    # are in the graph (liveliness tokens).
+    deadline = time.monotonic() + a.match_timeout
+    answer = "heading_ref" if a.with_heading_ref else "tracking_error"
+    while time.monotonic() < deadline:
+        keys = zh.liveliness_keys(session, domain, timeout=1.0)
+        if any(f"/MS/" in k and f"%{ns}%nav%position/" in k for k in keys) and any(
+            "/MP/" in k and f"%{ns}%guidance%{answer}/" in k for k in keys
+        ):
+            break
+        time.sleep(0.1)
+    else:
+        print("latency_probe: target not matched", file=sys.stderr)
+        return dict(error="not matched")
+    time.sleep(0.5)
+
+    total = a.warmup + a.count
+    base_s = 1000
+    period = 1.0 / a.rate
+    nxt = time.monotonic()
+    for k in range(total):
+        x, y, psi, ur = pose(k, a.rate)
+        ns_total = (base_s * a.rate + k) * 1_000_000_000 // a.rate
+        sec, nsec = divmod(ns_total, 1_000_000_000)
+        t_s = sec + nsec * 1e-9
+        w = zh.CdrWriter()
+        w.f64(psi)
+        pub_hdg.put(w.finish(), attachment=zh.attachment(k + 1))
+        w = zh.CdrWriter()
+        w.header(t_s, "base_link_frd")
+        for v in (ur, 0.0, 0.0, 0.0, 0.0, 0.0):
+            w.f64(v)
+        pub_vel.put(w.finish(), attachment=zh.attachment(k + 1))
+        w = zh.CdrWriter()
+        w.header(t_s, "ned")
+        for v in (x, y, 0.0):
+            w.f64(v)
+        payload = w.finish()
+        t0 = time.perf_counter_ns()
+        with lock:
+            sent[(sec, nsec)] = (k, t0)
+        send_times.append(t0)
+        pub_pos.put(payload, attachment=zh.attachment(k + 1))
+        nxt += period
+        delay = nxt - time.monotonic()
+        if delay > 0:
+            time.sleep(delay)
+    t_end = time.monotonic() + 1.0
+    while time.monotonic() < t_end and sent:
+        time.sleep(0.05)
+    lost = sum(1 for k, _ in sent.values() if k >= a.warmup)
+    sub.undeclare()
+    session.close()
+    hr_us, j = [], 0
+    hr_times.sort()
+    for k, t0 in enumerate(send_times):
+        t_next = send_times[k + 1] if k + 1 < len(send_times) else float("inf")
+        while j < len(hr_times) and hr_times[j] < t0:
+            j += 1
+        if j < len(hr_times) and hr_times[j] < t_next and k >= a.warmup:
+            hr_us.append((hr_times[j] - t0) / 1000.0)
+    return dict(latency_us=lat_us, lost=lost, unmatched=late[0], heading_ref_us=hr_us)
+
+
 def run_udp(a):
     sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     sock.settimeout(1.0)
@@ -178,7 +290,8 @@ def run_udp(a):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--mode", choices=["dds", "udp"], default="dds")
+    ap.add_argument("--mode", choices=["dds", "zenoh", "udp"], default="dds")
+    ap.add_argument("--zenoh-endpoint", default="tcp/127.0.0.1:7447", help="the router (zenoh mode)")
     ap.add_argument("--rate", type=int, default=20)
     ap.add_argument("--count", type=int, default=600)
     ap.add_argument("--warmup", type=int, default=40)
@@ -191,7 +304,7 @@ def main():
     a = ap.parse_args()
     if os.environ.get("PRIVATE_NET_INSIDE") != "1":
         sys.exit("latency_probe: run inside a private network namespace (bench/latency.sh)")
-    res = run_udp(a) if a.mode == "udp" else run_dds(a)
+    res = {"udp": run_udp, "zenoh": run_zenoh, "dds": run_dds}[a.mode](a)
     res.update(rate=a.rate, count=a.count, warmup=a.warmup, mode=a.mode)
     with open(a.out, "w") as f:
         json.dump(res, f)

@@ -102,10 +102,11 @@ async fn run() -> Result<(), String> {
             diag.async_stream().map(|r| (None, r.ok().map(|(m, _)| m))),
         ));
         for (i, s) in refs.iter().enumerate() {
-            // Only the first sample of each matters.
-            streams.push(Box::pin(
-                s.async_stream().take(1).map(move |_| (Some(i), None)),
-            ));
+            // Only the first sample of each matters, but every one is read:
+            // on Zenoh an unread subscription blocks its whole session once
+            // 256 samples wait (ros2-client 0.12.1 uses Zenoh's bounded
+            // FIFO handler, not the QoS depth; README, "Zenoh").
+            streams.push(Box::pin(s.async_stream().map(move |_| (Some(i), None))));
         }
         let mut all = futures::stream::select_all(streams);
         let work = async {
