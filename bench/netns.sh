@@ -9,9 +9,11 @@
 source "$ROOT/tests/private_net.sh"
 
 
-# Release binaries and examples (the nodes and the ros2-client relay).
+# Release binaries and examples (the nodes and the ros2-client relay), with
+# the features tests/run_all.sh builds: Zenoh (bench/middleware.sh,
+# bench/fleet.sh --rmw zenoh) and SROS2 (bench/security.sh).
 build_release() {
-  (cd "$ROOT" && cargo build --release --bins --examples --quiet)
+  (cd "$ROOT" && cargo build --release --features zenoh,security --bins --examples --quiet)
 }
 
 # The rclpy venvs are made by tests/run_all.sh; say so if one is missing.

@@ -215,7 +215,7 @@ impl NodeBuilder {
 
         let context = match self.context {
             Some(c) => c,
-            None => context_from_env()?,
+            None => context_from_env(self.args.enclave.as_deref())?,
         };
         let node_name = NodeName::new(&self.args.namespace, &self.args.node_name).map_err(|e| {
             RosError::Node {

@@ -10,6 +10,9 @@
 //!   interface.
 //! * `ROS_LOCALHOST_ONLY=1` (deprecated in Jazzy): the same as
 //!   `LOCALHOST`, when `ROS_AUTOMATIC_DISCOVERY_RANGE` is not set.
+//! * `ROS_SECURITY_ENABLE`, `ROS_SECURITY_STRATEGY`, `ROS_SECURITY_KEYSTORE`,
+//!   `ROS_SECURITY_ENCLAVE_OVERRIDE` and `--enclave`: SROS2 (DDS Security,
+//!   the `security` feature), after rcl's rules ([`super::security`]).
 //!
 //! Localhost mode uses RustDDS `DomainParticipantBuilder::with_only_networks`
 //! with `127.0.0.1`: multicast joins, multicast sends and advertised unicast
@@ -22,10 +25,12 @@
 //! not used, as in rmw_zenoh.
 
 use std::net::{IpAddr, Ipv4Addr};
+use std::path::{Path, PathBuf};
 
 use rustdds::DomainParticipantBuilder;
 
 use super::middleware::{Context, Rmw};
+use super::security::{Decision, SecurityError};
 
 /// Highest domain id whose RTPS ports fit in 16 bits (ROS allows 0..=232).
 pub const MAX_DOMAIN_ID: u16 = 232;
@@ -77,6 +82,10 @@ pub enum ContextError {
     /// The Zenoh session cannot be set up.
     #[error(transparent)]
     Zenoh(#[from] super::middleware::ZenohError),
+    /// SROS2 security was asked for (`ROS_SECURITY_STRATEGY=Enforce`) and
+    /// cannot be used.
+    #[error("SECURITY ERROR: {0}")]
+    Security(#[from] SecurityError),
 }
 
 /// How far discovery reaches.
@@ -175,11 +184,23 @@ impl ContextConfig {
     }
 }
 
-/// Create a context with these settings.
+/// Create a context with these settings, without security.
 pub fn create_context(config: &ContextConfig) -> Result<ros2_client::dds::Context, ContextError> {
+    create_context_secured(config, None)
+}
+
+/// Create a context with these settings; with `security`, DDS Security on
+/// the enclave files in that directory ([`super::security`]).
+pub fn create_context_secured(
+    config: &ContextConfig,
+    security: Option<&Path>,
+) -> Result<ros2_client::dds::Context, ContextError> {
     let mut builder = DomainParticipantBuilder::new(config.domain_id);
     if config.localhost_only() {
         builder = builder.with_only_networks([IpAddr::V4(Ipv4Addr::LOCALHOST)]);
+    }
+    if let Some(dir) = security {
+        builder = with_security(builder, dir)?;
     }
     let participant = builder
         .build()
@@ -195,13 +216,56 @@ pub fn create_context(config: &ContextConfig) -> Result<ros2_client::dds::Contex
     })
 }
 
+/// RustDDS's builtin plugins (PKI-DH, permissions, AES-GCM) on the
+/// enclave's files; SROS2 keys are not encrypted, so no password.
+#[cfg(feature = "security")]
+fn with_security(
+    builder: DomainParticipantBuilder,
+    dir: &Path,
+) -> Result<DomainParticipantBuilder, ContextError> {
+    use rustdds::DomainParticipantSecurityConfigFiles as Files;
+    Ok(builder.builtin_security(Files::with_ros_default_names(dir, String::new())))
+}
+
+#[cfg(not(feature = "security"))]
+fn with_security(
+    _: DomainParticipantBuilder,
+    _: &Path,
+) -> Result<DomainParticipantBuilder, ContextError> {
+    Err(SecurityError::NotBuilt.into())
+}
+
+/// The security directory a DDS participant uses, after rcl's rules
+/// ([`super::security::decide`]); warns when running unsecured although
+/// asked for.
+fn security_dir(enclave: Option<&str>, rmw: Rmw) -> Result<Option<PathBuf>, ContextError> {
+    match super::security::decide_from_env(enclave, rmw)? {
+        Decision::Off => Ok(None),
+        Decision::Unsecured(why) => {
+            log::warn!("running WITHOUT security (ROS_SECURITY_STRATEGY is not Enforce): {why}");
+            Ok(None)
+        }
+        Decision::Secure { enclave, dir } => {
+            log::info!("DDS Security on, enclave {enclave} ({})", dir.display());
+            Ok(Some(dir))
+        }
+    }
+}
+
 /// Create a context configured from the environment, on the middleware
-/// `RMW_IMPLEMENTATION` names ([`Rmw`]): a DDS participant, or a Zenoh
-/// session (`zenoh` feature; [`super::zenoh_session`]).
-pub fn context_from_env() -> Result<Context, ContextError> {
+/// `RMW_IMPLEMENTATION` names ([`Rmw`]): a DDS participant (with SROS2
+/// security when the `ROS_SECURITY_*` variables ask for it; `enclave` is
+/// `--ros-args --enclave`), or a Zenoh session (`zenoh` feature;
+/// [`super::zenoh_session`]).
+pub fn context_from_env(enclave: Option<&str>) -> Result<Context, ContextError> {
     let config = ContextConfig::from_env()?;
-    match Rmw::from_env()? {
-        Rmw::Dds => Ok(Context::Dds(create_context(&config)?)),
+    let rmw = Rmw::from_env()?;
+    let security = security_dir(enclave, rmw)?;
+    match rmw {
+        Rmw::Dds => Ok(Context::Dds(create_context_secured(
+            &config,
+            security.as_deref(),
+        )?)),
         #[cfg(feature = "zenoh")]
         Rmw::Zenoh => Ok(Context::Zenoh(super::zenoh_session::context_from_env(
             config.domain_id,
@@ -213,10 +277,15 @@ pub fn context_from_env() -> Result<Context, ContextError> {
 
 /// [`context_from_env`] for a node's event loop: on Zenoh the wait for a
 /// router does not block the thread, so a signal can end it.
-pub async fn context_from_env_async() -> Result<Context, ContextError> {
+pub async fn context_from_env_async(enclave: Option<&str>) -> Result<Context, ContextError> {
     let config = ContextConfig::from_env()?;
-    match Rmw::from_env()? {
-        Rmw::Dds => Ok(Context::Dds(create_context(&config)?)),
+    let rmw = Rmw::from_env()?;
+    let security = security_dir(enclave, rmw)?;
+    match rmw {
+        Rmw::Dds => Ok(Context::Dds(create_context_secured(
+            &config,
+            security.as_deref(),
+        )?)),
         #[cfg(feature = "zenoh")]
         Rmw::Zenoh => Ok(Context::Zenoh(
             super::zenoh_session::context_from_env_async(config.domain_id).await?,

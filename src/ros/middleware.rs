@@ -261,6 +261,10 @@ impl Node {
 }
 
 /// A publisher of either backend.
+// One per entity, made at start and never moved on a hot path; boxing the
+// DDS variant (larger with the `security` feature) would put an
+// indirection in every publish instead.
+#[allow(clippy::large_enum_variant)]
 pub enum Publisher<M: serde::Serialize> {
     /// On DDS.
     Dds(ros2_client::dds::Publisher<M>),

@@ -45,6 +45,7 @@ pub mod param;
 pub mod param_server;
 pub mod params_file;
 pub mod qos;
+pub mod security;
 pub mod shutdown;
 pub mod watchdog;
 #[cfg(feature = "zenoh")]
@@ -54,7 +55,10 @@ pub use crate::param::ParamError;
 pub use args::{ArgsError, ParamOverride, ParamSource, Remap, RosArgs};
 pub use builder::{NodeBuilder, ParamCheck};
 pub use clock::{ClockMode, NodeClock, SimClock};
-pub use context::{context_from_env, create_context, ContextConfig, ContextError, DiscoveryRange};
+pub use context::{
+    context_from_env, create_context, create_context_secured, ContextConfig, ContextError,
+    DiscoveryRange,
+};
 pub use error::RosError;
 pub use middleware::{Context, Publisher, Rmw, Server, Subscription};
 pub use msg::RosMessage;

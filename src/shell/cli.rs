@@ -50,11 +50,14 @@ ROS arguments (after --ros-args, up to --):
   --log-level [LOGGER:=]LEVEL    debug, info, warn, error or fatal; LOGGER is the node's
                                  (NAMESPACE.NODE, e.g. vessel.los_guidance), rustdds or ros2_client
   --enable-rosout-logs, --disable-rosout-logs
+  -e, --enclave NAME             SROS2 enclave (default /; ROS_SECURITY_ENCLAVE_OVERRIDE wins)
   accepted and ignored: --enable-/--disable-stdout-logs, --enable-/--disable-external-lib-logs,
-  --log-config-file FILE, --log-file-name NAME, -e/--enclave NAME
+  --log-config-file FILE, --log-file-name NAME
 
 Environment: ROS_DOMAIN_ID (default 0), ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST or
-ROS_LOCALHOST_ONLY=1 (loopback only), RUST_LOG (console filter).
+ROS_LOCALHOST_ONLY=1 (loopback only), RUST_LOG (console filter); RMW_IMPLEMENTATION
+(rmw_zenoh_cpp for Zenoh, `zenoh` feature); ROS_SECURITY_ENABLE=true, ROS_SECURITY_KEYSTORE,
+ROS_SECURITY_STRATEGY=Enforce|Permissive (SROS2, `security` feature).
 ";
 
 /// The full `--help` text of a node whose configuration is `C`.

@@ -124,10 +124,11 @@ async fn run_dds_life(
     core: &Arc<Mutex<GuidanceNode>>,
     signals: &mut shutdown::ShutdownSignals,
 ) -> Result<LifeEnd, NodeError> {
-    let Some(context) = context_or_signal(signals).await? else {
+    let args = life.args();
+    let Some(context) = context_or_signal(args.enclave.as_deref(), signals).await? else {
         return Ok(LifeEnd::Exit);
     };
-    let mut node = build_node(life.args(), config, core, context)?;
+    let mut node = build_node(args, config, core, context)?;
 
     let io = GuidanceIo::new(&mut node, config.pose_input)?;
     let mut lifecycle = LifecycleServices::new(&mut node)?;

@@ -172,13 +172,14 @@ fn build_node<T: NodeLogic>(
 }
 
 /// The context of a new life of the middleware side, from the
-/// environment; `None` if a signal came first (a node waiting for its Zenoh
-/// router).
+/// environment and the `--enclave` argument; `None` if a signal came first
+/// (a node waiting for its Zenoh router).
 async fn context_or_signal(
+    enclave: Option<&str>,
     signals: &mut crate::ros::ShutdownSignals,
 ) -> Result<Option<crate::ros::Context>, RosError> {
     tokio::select! {
-        c = crate::ros::context::context_from_env_async() => Ok(Some(c?)),
+        c = crate::ros::context::context_from_env_async(enclave) => Ok(Some(c?)),
         sig = signals.recv() => {
             log::info!("{sig:?} before the middleware was up: exiting");
             Ok(None)

@@ -101,10 +101,11 @@ async fn run_dds_life(
     core: &Arc<Mutex<SimNode>>,
     signals: &mut shutdown::ShutdownSignals,
 ) -> Result<LifeEnd, NodeError> {
-    let Some(context) = context_or_signal(signals).await? else {
+    let args = life.args();
+    let Some(context) = context_or_signal(args.enclave.as_deref(), signals).await? else {
         return Ok(LifeEnd::Exit);
     };
-    let mut node = build_node(life.args(), config, core, context)?;
+    let mut node = build_node(args, config, core, context)?;
 
     let io = SimIo::new(&mut node, config)?;
     let spinner = node.spawn_background_tokio()?;

@@ -19,7 +19,8 @@
 //! | `--log-level [LOGGER:=]LEVEL` | kept in [`RosArgs::log_level`] |
 //! | `--enable-rosout-logs`, `--disable-rosout-logs` | kept in [`RosArgs::rosout_logs`] |
 //! | `--enable-stdout-logs`, `--disable-stdout-logs`, `--enable-external-lib-logs`, `--disable-external-lib-logs` | accepted, ignored |
-//! | `--log-config-file F`, `--log-file-name F`, `-e`/`--enclave E` | accepted, ignored |
+//! | `-e`/`--enclave E` | the SROS2 enclave ([`RosArgs::enclave`]; `ROS_SECURITY_ENCLAVE_OVERRIDE` wins) |
+//! | `--log-config-file F`, `--log-file-name F` | accepted, ignored |
 //!
 //! Parameter precedence: all parameter files first (in command-line order;
 //! within a file wildcard entries before exact ones), then every `-p`
@@ -124,6 +125,9 @@ pub struct RosArgs {
     pub log_level: Vec<String>,
     /// `--enable-rosout-logs` (`Some(true)`) / `--disable-rosout-logs`.
     pub rosout_logs: Option<bool>,
+    /// `--enclave`: the SROS2 enclave (the last one given), checked when
+    /// the context is made ([`super::security`]).
+    pub enclave: Option<String>,
     /// Arguments outside `--ros-args … --`, including `argv[0]`: hand these
     /// to clap (`Cli::parse_from(&args.rest)`).
     pub rest: Vec<String>,
@@ -137,6 +141,7 @@ struct Raw {
     remaps: Vec<Remap>,
     log_level: Vec<String>,
     rosout_logs: Option<bool>,
+    enclave: Option<String>,
     rest: Vec<String>,
 }
 
@@ -259,6 +264,7 @@ impl RosArgs {
             remaps,
             log_level: raw.log_level,
             rosout_logs: raw.rosout_logs,
+            enclave: raw.enclave,
             rest: raw.rest,
         })
     }
@@ -384,7 +390,8 @@ fn parse_raw(argv: impl Iterator<Item = String>) -> Result<Raw, ArgsError> {
                 let level = value(&arg)?;
                 raw.log_level.push(level);
             }
-            "--log-config-file" | "--log-file-name" | "-e" | "--enclave" => {
+            "-e" | "--enclave" => raw.enclave = Some(value(&arg)?),
+            "--log-config-file" | "--log-file-name" => {
                 value(&arg)?;
             }
             "--enable-rosout-logs" => raw.rosout_logs = Some(true),

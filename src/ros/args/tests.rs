@@ -230,7 +230,11 @@ fn ignored_and_logging_flags() {
     ]);
     assert_eq!(a.log_level, ["debug"]);
     assert_eq!(a.rosout_logs, Some(false));
+    assert_eq!(a.enclave.as_deref(), Some("/enc"));
     assert_eq!(a.rest, ["p"]);
+    let b = parse(&["p", "--ros-args", "--enclave", "/a", "--enclave", "/b"]);
+    assert_eq!(b.enclave.as_deref(), Some("/b"));
+    assert_eq!(parse(&["p"]).enclave, None);
 }
 
 #[test]

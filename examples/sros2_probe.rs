@@ -1,0 +1,217 @@
+//! A monitor node for the SROS2 tests (`tests/python/test_security.py`) and
+//! the security benchmark: what a participant holding some enclave's
+//! credentials (or none, or a foreign CA's) can read, and whether it may
+//! write.
+//!
+//! * subscribes `guidance/current/speed`, `guidance/current/direction`
+//!   (`std_msgs/Float64`), `guidance/tracking_error` and `nav/position`
+//!   (`PointStamped`) and prints one line per sample on stdout:
+//!   `speed V`, `direction RAD`, `tracking_error T XE YE`, `position T N E`;
+//! * with `--publish-position`, also tries to publish a false
+//!   `nav/position` (1 km off the path) at 20 Hz, and prints
+//!   `WRITER nav/position created` or `WRITER nav/position refused: ...`;
+//! * with `--latency N` (the security benchmark, `bench/security.py`),
+//!   instead: it is the vessel's sensors, publishing `nav/heading`,
+//!   `nav/relative_velocity` then `nav/position` at 20 Hz on the Section VI
+//!   path (2 m to starboard), and times each `guidance/heading_ref` answer
+//!   from just before the position's publish; after N answers it prints
+//!   `LATENCY {"lat_us": [...], "lost": L}` and exits. Needs an enclave that
+//!   may publish the inputs (`ROS_SECURITY_ENCLAVE_OVERRIDE=/vessel/vessel_sim`).
+//!
+//! Security comes from the environment and `--enclave`, as in the nodes
+//! (`ROS_SECURITY_ENABLE=true`, `ROS_SECURITY_KEYSTORE`, ...); default node
+//! `/vessel/monitor`, the read-only enclave of `msg_config/security/policy.xml`:
+//!
+//! ```text
+//! cargo run --release --features security --example sros2_probe -- \
+//!     --ros-args --enclave /vessel/monitor -- --publish-position
+//! ```
+//!
+//! Prints `READY <node>` once set up; exits 0 on SIGINT/SIGTERM.
+
+use std::io::Write;
+use std::time::Duration;
+
+use adaptive_los::ros::{
+    msg::{
+        time_from_secs, time_to_secs, Float64, Header, Point, PointStamped, TwistStamped,
+        Vector3Stamped,
+    },
+    qos, Finished, NodeBuilder, RosArgs, RosError, ShutdownSignals,
+};
+use futures::{FutureExt, StreamExt};
+
+fn say(line: &str) {
+    let mut out = std::io::stdout().lock();
+    writeln!(out, "{line}").ok();
+    out.flush().ok();
+}
+
+async fn run() -> Result<(), RosError> {
+    let args = RosArgs::from_env("monitor", "/vessel")?;
+    let publish_position = args.rest.iter().any(|a| a == "--publish-position");
+    let latency_rounds = match args.rest.iter().position(|a| a == "--latency") {
+        Some(i) => Some(
+            args.rest
+                .get(i + 1)
+                .and_then(|n| n.parse::<usize>().ok())
+                .ok_or_else(|| RosError::Node {
+                    node: "sros2_probe".into(),
+                    reason: "--latency needs a number of answers".into(),
+                })?,
+        ),
+        None => None,
+    };
+    if let Some(rounds) = latency_rounds {
+        return latency(args, rounds).await;
+    }
+    let mut node = NodeBuilder::new(args).parameter_services(false).build()?;
+    let sub = qos::subscription;
+    let speed = node.create_subscription::<Float64>("guidance/current/speed", sub())?;
+    let direction = node.create_subscription::<Float64>("guidance/current/direction", sub())?;
+    let errors = node.create_subscription::<Vector3Stamped>("guidance/tracking_error", sub())?;
+    let positions = node.create_subscription::<PointStamped>("nav/position", sub())?;
+    let writer = if publish_position {
+        match node.create_publisher::<PointStamped>("nav/position", qos::publisher()) {
+            Ok(w) => {
+                say("WRITER nav/position created");
+                Some(w)
+            }
+            Err(e) => {
+                say(&format!("WRITER nav/position refused: {e}"));
+                None
+            }
+        }
+    } else {
+        None
+    };
+    let background = node.spawn_background_tokio()?;
+    let signals = ShutdownSignals::install()?;
+    say(&format!("READY {}", node.fully_qualified_name()));
+
+    let work = async {
+        let s = speed.async_stream();
+        let d = direction.async_stream();
+        let e = errors.async_stream();
+        let p = positions.async_stream();
+        futures::pin_mut!(s, d, e, p);
+        let mut tick = tokio::time::interval(Duration::from_millis(50));
+        let mut k = 0u32;
+        loop {
+            tokio::select! {
+                Some(Ok((m, _))) = s.next() => say(&format!("speed {}", m.data)),
+                Some(Ok((m, _))) = d.next() => say(&format!("direction {}", m.data)),
+                Some(Ok((m, _))) = e.next() => say(&format!(
+                    "tracking_error {} {} {}",
+                    time_to_secs(&m.header.stamp),
+                    m.vector.x,
+                    m.vector.y
+                )),
+                Some(Ok((m, _))) = p.next() => say(&format!(
+                    "position {} {} {}",
+                    time_to_secs(&m.header.stamp),
+                    m.point.x,
+                    m.point.y
+                )),
+                _ = tick.tick() => {
+                    if let Some(w) = &writer {
+                        k += 1;
+                        let header = Header::new(node.now_or_zero(), "ned");
+                        let point = Point { x: 1000.0 + f64::from(k), y: -1000.0, z: 0.0 };
+                        w.publish(PointStamped { header, point }).ok();
+                    }
+                }
+            }
+        }
+    };
+    match signals.run_until(work).await {
+        Finished::Signalled(sig) => log::info!("stopping on {sig:?}"),
+        Finished::Completed(()) => {}
+    }
+    drop((speed, direction, errors, positions, writer));
+    node.shutdown(background).await;
+    Ok(())
+}
+
+/// The sensors' side of the latency benchmark (see the module doc).
+async fn latency(args: RosArgs, rounds: usize) -> Result<(), RosError> {
+    const RATE_HZ: f64 = 20.0;
+    const UT_M_S: f64 = 5.0;
+    let mut node = NodeBuilder::new(args).parameter_services(false).build()?;
+    let position = node.create_publisher::<PointStamped>("nav/position", qos::publisher())?;
+    let heading = node.create_publisher::<Float64>("nav/heading", qos::publisher())?;
+    let velocity =
+        node.create_publisher::<TwistStamped>("nav/relative_velocity", qos::publisher())?;
+    let answers =
+        node.create_subscription::<Float64>("guidance/heading_ref", qos::subscription())?;
+    let background = node.spawn_background_tokio()?;
+    say(&format!("READY {}", node.fully_qualified_name()));
+    let gamma_p = 200.0_f64.atan2(60.0);
+    let deadline = tokio::time::Instant::now() + Duration::from_secs(60);
+    while position.get_subscription_count(node.node()) == 0
+        || answers.get_publisher_count(node.node()) == 0
+    {
+        if tokio::time::Instant::now() > deadline {
+            say("LATENCY {\"error\": \"no guidance node matched within 60 s\"}");
+            break;
+        }
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    let (mut lat_us, mut lost) = (Vec::with_capacity(rounds), 0usize);
+    {
+        let answers_stream = answers.async_stream();
+        futures::pin_mut!(answers_stream);
+        let mut tick = tokio::time::interval(Duration::from_secs_f64(1.0 / RATE_HZ));
+        let window = Duration::from_secs_f64(1.0 / RATE_HZ) - Duration::from_millis(5);
+        // Warm-up: 2 s of steps whose answers are not counted.
+        let warmup = (2.0 * RATE_HZ) as usize;
+        for k in 0..warmup + rounds {
+            tick.tick().await;
+            let s = UT_M_S * k as f64 / RATE_HZ;
+            let point = Point {
+                x: s * gamma_p.cos() - 2.0 * gamma_p.sin(),
+                y: s * gamma_p.sin() + 2.0 * gamma_p.cos(),
+                z: 0.0,
+            };
+            let header = Header::new(time_from_secs(k as f64 / RATE_HZ), "ned");
+            heading.publish(Float64 { data: gamma_p }).ok();
+            let mut twist = TwistStamped {
+                header: header.clone(),
+                ..Default::default()
+            };
+            twist.twist.linear.x = UT_M_S;
+            velocity.publish(twist).ok();
+            // Answers to earlier steps that came after their window.
+            while let Some(Some(_)) = answers_stream.next().now_or_never() {}
+            let sent = std::time::Instant::now();
+            position.publish(PointStamped { header, point }).ok();
+            let answer = tokio::time::timeout(window, answers_stream.next()).await;
+            if k >= warmup {
+                match answer {
+                    Ok(Some(Ok(_))) => lat_us.push(sent.elapsed().as_secs_f64() * 1e6),
+                    _ => lost += 1,
+                }
+            }
+        }
+    }
+    let list: Vec<String> = lat_us.iter().map(|v: &f64| format!("{v:.1}")).collect();
+    say(&format!(
+        "LATENCY {{\"lat_us\": [{}], \"lost\": {lost}}}",
+        list.join(", ")
+    ));
+    drop((position, heading, velocity, answers));
+    node.shutdown(background).await;
+    Ok(())
+}
+
+fn main() {
+    env_logger::Builder::from_env(
+        env_logger::Env::default().default_filter_or("warn,rustdds=error"),
+    )
+    .init();
+    let rt = adaptive_los::ros::middleware::tokio_runtime().expect("tokio runtime");
+    if let Err(e) = rt.block_on(run()) {
+        eprintln!("sros2_probe: {e}");
+        std::process::exit(2);
+    }
+}
