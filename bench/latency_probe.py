@@ -42,6 +42,20 @@ def pose(k, rate):
     return s * c - 2.0 * sn, s * sn + 2.0 * c, GAMMA_P, UT
 
 
+def heading_ref_latencies(send_times, hr_times, warmup):
+    """Per step after the warm-up, the first heading_ref after its position
+    was sent and before the next one was, in us (times in ns)."""
+    hr_us, j = [], 0
+    hr_times = sorted(hr_times)
+    for k, t0 in enumerate(send_times):
+        t_next = send_times[k + 1] if k + 1 < len(send_times) else float("inf")
+        while j < len(hr_times) and hr_times[j] < t0:
+            j += 1
+        if j < len(hr_times) and hr_times[j] < t_next and k >= warmup:
+            hr_us.append((hr_times[j] - t0) / 1000.0)
+    return hr_us
+
+
 def run_dds(a):
     import rclpy
     from rclpy.node import Node
@@ -132,14 +146,7 @@ def run_dds(a):
     lost = sum(1 for k, _ in sent.values() if k >= a.warmup)
     node.destroy_node()
     rclpy.shutdown()
-    hr_us, j = [], 0
-    hr_times.sort()
-    for k, t0 in enumerate(send_times):
-        t_next = send_times[k + 1] if k + 1 < len(send_times) else float("inf")
-        while j < len(hr_times) and hr_times[j] < t0:
-            j += 1
-        if j < len(hr_times) and hr_times[j] < t_next and k >= a.warmup:
-            hr_us.append((hr_times[j] - t0) / 1000.0)
+    hr_us = heading_ref_latencies(send_times, hr_times, a.warmup)
     return dict(latency_us=lat_us, lost=lost, unmatched=late[0], heading_ref_us=hr_us)
 
 
@@ -244,14 +251,7 @@ def run_zenoh(a):
     lost = sum(1 for k, _ in sent.values() if k >= a.warmup)
     sub.undeclare()
     session.close()
-    hr_us, j = [], 0
-    hr_times.sort()
-    for k, t0 in enumerate(send_times):
-        t_next = send_times[k + 1] if k + 1 < len(send_times) else float("inf")
-        while j < len(hr_times) and hr_times[j] < t0:
-            j += 1
-        if j < len(hr_times) and hr_times[j] < t_next and k >= a.warmup:
-            hr_us.append((hr_times[j] - t0) / 1000.0)
+    hr_us = heading_ref_latencies(send_times, hr_times, a.warmup)
     return dict(latency_us=lat_us, lost=lost, unmatched=late[0], heading_ref_us=hr_us)
 
 

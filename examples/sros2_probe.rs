@@ -17,6 +17,13 @@
 //!   from just before the position's publish; after N answers it prints
 //!   `LATENCY {"lat_us": [...], "lost": L}` and exits. Needs an enclave that
 //!   may publish the inputs (`ROS_SECURITY_ENCLAVE_OVERRIDE=/vessel/vessel_sim`).
+//! * with `--publish-path volatile|latched`, instead: it is a mission
+//!   planner (enclave `/vessel/planner`). Once the guidance node's path
+//!   subscription is matched (and 2 s more, for the key exchange), it
+//!   publishes one `nav_msgs/Path` on `guidance/path` with that durability
+//!   (`latched` matches both of the node's path readers, `volatile` one),
+//!   prints `PATH sent STAMP MATCHED`, then one line per
+//!   `guidance/path_status` it reads: `PATH_STATUS LEVEL STAMP MESSAGE`.
 //!
 //! Security comes from the environment and `--enclave`, as in the nodes
 //! (`ROS_SECURITY_ENABLE=true`, `ROS_SECURITY_KEYSTORE`, ...); default node
@@ -34,8 +41,8 @@ use std::time::Duration;
 
 use adaptive_los::ros::{
     msg::{
-        time_from_secs, time_to_secs, Float64, Header, Point, PointStamped, TwistStamped,
-        Vector3Stamped,
+        time_from_secs, time_to_secs, DiagnosticStatus, Float64, Header, Path, Point, PointStamped,
+        PoseStamped, TwistStamped, Vector3Stamped,
     },
     qos, Finished, NodeBuilder, RosArgs, RosError, ShutdownSignals,
 };
@@ -48,7 +55,8 @@ fn say(line: &str) {
 }
 
 async fn run() -> Result<(), RosError> {
-    let args = RosArgs::from_env("monitor", "/vessel")?;
+    let planning = std::env::args().any(|a| a == "--publish-path");
+    let args = RosArgs::from_env(if planning { "planner" } else { "monitor" }, "/vessel")?;
     let publish_position = args.rest.iter().any(|a| a == "--publish-position");
     let latency_rounds = match args.rest.iter().position(|a| a == "--latency") {
         Some(i) => Some(
@@ -64,6 +72,19 @@ async fn run() -> Result<(), RosError> {
     };
     if let Some(rounds) = latency_rounds {
         return latency(args, rounds).await;
+    }
+    if let Some(i) = args.rest.iter().position(|a| a == "--publish-path") {
+        let latched = match args.rest.get(i + 1).map(String::as_str) {
+            Some("latched") => true,
+            Some("volatile") => false,
+            _ => {
+                return Err(RosError::Node {
+                    node: "sros2_probe".into(),
+                    reason: "--publish-path needs volatile or latched".into(),
+                })
+            }
+        };
+        return planner(args, latched).await;
     }
     let mut node = NodeBuilder::new(args).parameter_services(false).build()?;
     let sub = qos::subscription;
@@ -129,6 +150,74 @@ async fn run() -> Result<(), RosError> {
         Finished::Completed(()) => {}
     }
     drop((speed, direction, errors, positions, writer));
+    node.shutdown(background).await;
+    Ok(())
+}
+
+/// A mission planner sending one path (see the module doc).
+async fn planner(args: RosArgs, latched: bool) -> Result<(), RosError> {
+    let mut node = NodeBuilder::new(args).parameter_services(false).build()?;
+    let profile = if latched {
+        qos::latched_publisher()
+    } else {
+        qos::publisher()
+    };
+    let status = node.create_subscription::<DiagnosticStatus>(
+        "guidance/path_status",
+        qos::latched_subscription(),
+    )?;
+    let path = node.create_publisher::<Path>("guidance/path", profile)?;
+    let background = node.spawn_background_tokio()?;
+    let signals = ShutdownSignals::install()?;
+    say(&format!("READY {}", node.fully_qualified_name()));
+    let work = async {
+        let statuses = status.async_stream();
+        futures::pin_mut!(statuses);
+        while path.get_subscription_count(node.node()) == 0 {
+            tokio::time::sleep(Duration::from_millis(100)).await;
+        }
+        tokio::time::sleep(Duration::from_secs(2)).await;
+        // Three legs in NED (m), stamped so that its status can be told
+        // from the node's answer to the waypoints it started with.
+        let stamp = time_from_secs(321.5);
+        let poses = [(-10.0, 0.0), (-10.0, 300.0), (200.0, 300.0)]
+            .into_iter()
+            .map(|(n, e)| {
+                let mut p = PoseStamped::default();
+                p.pose.position = Point { x: n, y: e, z: 0.0 };
+                p
+            })
+            .collect();
+        let header = Header::new(stamp, "ned");
+        match path.publish(Path { header, poses }) {
+            Ok(()) => say(&format!(
+                "PATH sent {} {}",
+                time_to_secs(&stamp),
+                path.get_subscription_count(node.node())
+            )),
+            Err(e) => say(&format!("PATH failed: {e:?}")),
+        }
+        while let Some(m) = statuses.next().await {
+            if let Ok((s, _)) = m {
+                let stamp = ["stamp_sec", "stamp_nanosec"].map(|k| {
+                    s.values
+                        .iter()
+                        .find(|v| v.key == k)
+                        .map_or("?", |v| v.value.as_str())
+                        .to_owned()
+                });
+                say(&format!(
+                    "PATH_STATUS {} {}.{} {}",
+                    s.level, stamp[0], stamp[1], s.message
+                ));
+            }
+        }
+    };
+    match signals.run_until(work).await {
+        Finished::Signalled(sig) => log::info!("stopping on {sig:?}"),
+        Finished::Completed(()) => {}
+    }
+    drop((path, status));
     node.shutdown(background).await;
     Ok(())
 }

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Make an SROS2 keystore for the guidance and sim nodes (and a read-only
-monitor), in the layout `ros2 security create_keystore` / `create_enclave`
+monitor and a mission planner), in the layout `ros2 security create_keystore` / `create_enclave`
 write, from an sros2 policy (default msg_config/security/policy.xml):
 
     KEYSTORE/
@@ -9,7 +9,7 @@ write, from an sros2 policy (default msg_config/security/policy.xml):
       enclaves/  governance.xml, governance.p7s (signed by the permissions CA)
         vessel/los_guidance/  cert.pem key.pem permissions.xml permissions.p7s
                               identity_ca.cert.pem permissions_ca.cert.pem governance.p7s (links)
-        vessel/vessel_sim/ ...  vessel/monitor/ ...
+        vessel/vessel_sim/ ...  vessel/monitor/ ...  vessel/planner/ ...
 
 Keys are ECDSA P-256 (unencrypted PKCS#8, as sros2 writes them); a
 certificate's subject is CN=<enclave>, the grant's subject_name the same;

@@ -1,7 +1,8 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!--
   SROS2 access policy of both nodes (sros2's policy format 0.2.0, as
-  `ros2 security create_permission` reads it), and of a read-only monitor.
+  `ros2 security create_permission` reads it), of a read-only monitor
+  and of a mission planner.
   launch_scripts/sros2_keystore.py turns it into each enclave's signed DDS
   permissions: a topic becomes rt/<name>; a service one replies to becomes
   a subscription to rq/<name>Request and a publication of rr/<name>Reply;
@@ -116,6 +117,23 @@
             <service>los_guidance/list_parameters</service>
             <service>los_guidance/describe_parameters</service>
           </services>
+        </profile>
+      </profiles>
+    </enclave>
+    <!-- A mission planner: sends paths (guidance/path replaces the
+         waypoints) and reads whether they were taken. -->
+    <enclave path="/vessel/planner">
+      <profiles>
+        <profile ns="/vessel" node="planner">
+          <topics subscribe="ALLOW">
+            <topic>guidance/path_status</topic>
+            <topic>/clock</topic>
+          </topics>
+          <topics publish="ALLOW">
+            <topic>guidance/path</topic>
+            <topic>/rosout</topic>
+            <topic>/parameter_events</topic>
+          </topics>
         </profile>
       </profiles>
     </enclave>

@@ -258,38 +258,50 @@ fn security_dir(enclave: Option<&str>, rmw: Rmw) -> Result<Option<PathBuf>, Cont
 /// `--ros-args --enclave`), or a Zenoh session (`zenoh` feature;
 /// [`super::zenoh_session`]).
 pub fn context_from_env(enclave: Option<&str>) -> Result<Context, ContextError> {
-    let config = ContextConfig::from_env()?;
-    let rmw = Rmw::from_env()?;
-    let security = security_dir(enclave, rmw)?;
-    match rmw {
-        Rmw::Dds => Ok(Context::Dds(create_context_secured(
-            &config,
-            security.as_deref(),
-        )?)),
+    match prepare_from_env(enclave)? {
+        Prepared::Ready(context) => Ok(context),
         #[cfg(feature = "zenoh")]
-        Rmw::Zenoh => Ok(Context::Zenoh(super::zenoh_session::context_from_env(
-            config.domain_id,
-        )?)),
-        #[cfg(not(feature = "zenoh"))]
-        Rmw::Zenoh => Err(super::middleware::RmwError::ZenohNotBuilt.into()),
+        Prepared::Zenoh { domain_id } => Ok(Context::Zenoh(
+            super::zenoh_session::context_from_env(domain_id)?,
+        )),
     }
 }
 
 /// [`context_from_env`] for a node's event loop: on Zenoh the wait for a
 /// router does not block the thread, so a signal can end it.
 pub async fn context_from_env_async(enclave: Option<&str>) -> Result<Context, ContextError> {
+    match prepare_from_env(enclave)? {
+        Prepared::Ready(context) => Ok(context),
+        #[cfg(feature = "zenoh")]
+        Prepared::Zenoh { domain_id } => Ok(Context::Zenoh(
+            super::zenoh_session::context_from_env_async(domain_id).await?,
+        )),
+    }
+}
+
+/// What the two constructors share: a DDS context is made at once; a
+/// Zenoh session is left to the caller, which may wait for its router.
+enum Prepared {
+    Ready(Context),
+    #[cfg(feature = "zenoh")]
+    Zenoh {
+        domain_id: u16,
+    },
+}
+
+fn prepare_from_env(enclave: Option<&str>) -> Result<Prepared, ContextError> {
     let config = ContextConfig::from_env()?;
     let rmw = Rmw::from_env()?;
     let security = security_dir(enclave, rmw)?;
     match rmw {
-        Rmw::Dds => Ok(Context::Dds(create_context_secured(
+        Rmw::Dds => Ok(Prepared::Ready(Context::Dds(create_context_secured(
             &config,
             security.as_deref(),
-        )?)),
+        )?))),
         #[cfg(feature = "zenoh")]
-        Rmw::Zenoh => Ok(Context::Zenoh(
-            super::zenoh_session::context_from_env_async(config.domain_id).await?,
-        )),
+        Rmw::Zenoh => Ok(Prepared::Zenoh {
+            domain_id: config.domain_id,
+        }),
         #[cfg(not(feature = "zenoh"))]
         Rmw::Zenoh => Err(super::middleware::RmwError::ZenohNotBuilt.into()),
     }

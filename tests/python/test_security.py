@@ -13,6 +13,9 @@ watched by a monitor that holds the read-only /vessel/monitor enclave
   authenticated: it reads nothing, moves nothing;
 * the monitor itself, asked to publish positions, is refused by its own
   permissions (a grant without nav/position).
+
+Apart from the loop: a planner holding /vessel/planner sends a path, and
+the two gaps of RustDDS's security (sim time, latched topics) are pinned.
 """
 
 import math
@@ -42,6 +45,7 @@ from node_harness import (
 
 DOMAIN = 73
 GAP_DOMAIN = 74  # test_sim_time_is_an_upstream_gap, away from the module's loop
+PATH_DOMAIN = 75  # test_a_planner_path_over_sros2
 T_END_S = 250.0
 WINDOW_S = 20.0
 KEYSTORE_SCRIPT = REPO / "launch_scripts" / "sros2_keystore.py"
@@ -61,7 +65,7 @@ FOREIGN_POLICY = """<policy version="0.2.0"><enclaves><enclave path="/vessel/mon
 
 
 def make_keystore(path, policy=None):
-    argv = [sys.executable, str(KEYSTORE_SCRIPT), str(path), "--domain", f"{DOMAIN},{GAP_DOMAIN}"]
+    argv = [sys.executable, str(KEYSTORE_SCRIPT), str(path), "--domain", f"{DOMAIN},{GAP_DOMAIN},{PATH_DOMAIN}"]
     if policy:
         argv += ["--policy", str(policy)]
     r = subprocess.run(argv, capture_output=True, text=True)
@@ -89,10 +93,10 @@ def start_secure(binary, keystore, enclave, *ros_args, domain=DOMAIN):
     return node
 
 
-def start_probe(keystore, *args, domain=DOMAIN):
+def start_probe(keystore, *args, domain=DOMAIN, enclave="/vessel/monitor"):
     if not PROBE_BIN.exists():
         pytest.fail(f"{PROBE_BIN} not built: cargo build --release --features security --examples")
-    return RustNode([str(PROBE_BIN), "--ros-args", "--enclave", "/vessel/monitor", "--", *args],
+    return RustNode([str(PROBE_BIN), "--ros-args", "--enclave", enclave, "--", *args],
                     env=secure_env(keystore, domain))
 
 
@@ -256,6 +260,38 @@ def test_sim_time_is_an_upstream_gap(keystores):
     assert "already associated with receiver-specific encode key materials" in sim_out
 
 
+@pytest.mark.parametrize("durability", ["volatile", "latched"])
+def test_a_planner_path_over_sros2(keystores, durability):
+    """A mission planner holding /vessel/planner sends one path. A volatile
+    path (rclpy's default QoS) reaches the node and replaces the waypoints;
+    a latched one does not, and no guidance/path_status (transient local)
+    reaches the planner either way: RustDDS 0.15.1's security delivers no
+    sample of a transient-local writer, live or historical. On plain DDS
+    the same probe gets both statuses (README, "SROS2"). Pinned so that a
+    fixed RustDDS shows up here."""
+    ks, _ = keystores
+    guidance = start_secure(guidance_bin(), ks, GUIDANCE_NODE, domain=PATH_DOMAIN)
+    planner = start_probe(ks, "--publish-path", durability, domain=PATH_DOMAIN, enclave="/vessel/planner")
+    taken = "new path with 3 waypoints"
+    try:
+        deadline = time.monotonic() + 30.0
+        while time.monotonic() < deadline and not any(line.startswith("PATH sent") for line in planner.lines):
+            time.sleep(0.2)
+        deadline = time.monotonic() + 10.0
+        while time.monotonic() < deadline and taken not in guidance.output():
+            time.sleep(0.2)
+        time.sleep(3.0)  # for a status to come back
+        p_out, g_out = planner.output(), guidance.output()
+    finally:
+        for p in (planner, guidance):
+            p.stop()
+    sent = [line for line in planner.lines if line.startswith("PATH sent")]
+    assert sent and sent[0].startswith("PATH sent 321.5 "), p_out
+    assert (taken in g_out) == (durability == "volatile"), g_out[-3000:]
+    statuses = [line for line in planner.lines if line.startswith("PATH_STATUS")]
+    assert not statuses, "path_status over SROS2 works now: update the README and test\n" + p_out
+
+
 def test_enforce_refuses_a_missing_enclave(keystores):
     ks, _ = keystores
     r = subprocess.run(
@@ -282,12 +318,15 @@ def test_keystore_layout_and_permissions_follow_the_policy(keystores):
                            capture_output=True, text=True)
         assert v.returncode == 0, v.stderr
     perm = (enclave / "permissions.xml").read_text()
-    assert f"<domains><id>{DOMAIN}</id><id>{GAP_DOMAIN}</id></domains>" in perm
+    assert f"<domains><id>{DOMAIN}</id><id>{GAP_DOMAIN}</id><id>{PATH_DOMAIN}</id></domains>" in perm
     assert "<topic>rt/vessel/guidance/heading_ref</topic>" in perm
     assert "<topic>rq/vessel/los_guidance/set_parametersRequest</topic>" in perm
     monitor = (ks / "enclaves" / "vessel" / "monitor" / "permissions.xml").read_text()
     publish = monitor.split("<publish>")[1].split("</publish>")[0]
     assert "rt/vessel/nav/position" not in publish and "set_parameters" not in monitor
+    planner = (ks / "enclaves" / "vessel" / "planner" / "permissions.xml").read_text()
+    publish = planner.split("<publish>")[1].split("</publish>")[0]
+    assert "<topic>rt/vessel/guidance/path</topic>" in publish and "rt/vessel/nav/" not in publish
 
 
 def test_policy_grants_what_the_topic_table_lists():
