@@ -34,7 +34,8 @@
 //!     --ros-args --enclave /vessel/monitor -- --publish-position
 //! ```
 //!
-//! Prints `READY <node>` once set up; exits 0 on SIGINT/SIGTERM.
+//! Prints `READY <node>` once set up; exits 0 on SIGINT/SIGTERM (with
+//! `--latency`, after its N answers).
 
 use std::io::Write;
 use std::time::Duration;
@@ -242,7 +243,9 @@ async fn latency(args: RosArgs, rounds: usize) -> Result<(), RosError> {
     {
         if tokio::time::Instant::now() > deadline {
             say("LATENCY {\"error\": \"no guidance node matched within 60 s\"}");
-            break;
+            drop((position, heading, velocity, answers));
+            node.shutdown(background).await;
+            return Ok(());
         }
         tokio::time::sleep(Duration::from_millis(100)).await;
     }

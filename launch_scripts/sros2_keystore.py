@@ -20,8 +20,11 @@ Only the standard library and the `openssl` command are used.
     ROS_SECURITY_ENABLE=true ROS_SECURITY_STRATEGY=Enforce ROS_SECURITY_KEYSTORE=/tmp/keystore \\
         guidance_node --ros-args --enclave /vessel/los_guidance
 
-An existing keystore keeps its CA; enclaves are (re)made. `--namespace
-/boat7` moves every /vessel name (enclaves and profiles) to /boat7.
+An existing keystore keeps its CA (and separate identity and permissions
+CAs, if it has them); enclaves are (re)made. Only ALLOW rules of <topics>
+and <services> are read; a policy with DENY rules or <actions> is refused.
+`--namespace /boat7` moves every /vessel name (enclaves and profiles) to
+/boat7.
 """
 
 import argparse
@@ -89,6 +92,12 @@ def dds_rules(enclave, namespace_from, namespace_to):
     """(publish, subscribe) DDS topic names of one policy enclave."""
     publish, subscribe = {DISCOVERY_TOPIC}, {DISCOVERY_TOPIC}
     for profile in enclave.iter("profile"):
+        # Reading only ALLOW would grant more than a policy whose DENY
+        # narrows a wildcard ALLOW: refuse what is not understood.
+        for rules in profile:
+            if rules.tag not in ("topics", "services") or "DENY" in rules.attrib.values():
+                sys.exit(f"{enclave.get('path')}: only <topics>/<services> ALLOW rules are supported, "
+                         f"not <{rules.tag} {' '.join(f'{k}={v!r}' for k, v in rules.attrib.items())}>")
         ns = move_ns(profile.get("ns", "/"), namespace_from, namespace_to)
         node = profile.get("node")
         for topics in profile.findall("topics"):
@@ -179,8 +188,10 @@ def make_ca(ks, days, name):
         openssl("req", "-new", "-x509", "-sha256", "-key", str(key), "-out", str(cert),
                 "-days", str(days), "-subj", subject(name))
     for kind in ("identity_ca", "permissions_ca"):
-        link(cert, ks / "public" / f"{kind}.cert.pem")
-        link(key, ks / "private" / f"{kind}.key.pem")
+        # A keystore's own (separate) identity and permissions CAs stay.
+        for target, at in ((cert, ks / "public" / f"{kind}.cert.pem"), (key, ks / "private" / f"{kind}.key.pem")):
+            if not at.exists():
+                link(target, at)
     gov = ks / "enclaves" / "governance.xml"
     if not gov.exists():
         gov.write_text(GOVERNANCE.format(max_domain=MAX_DOMAIN_ID))
@@ -217,7 +228,10 @@ def parse_domains(text):
     out = []
     for part in text.split(","):
         lo, _, hi = part.partition("-")
-        lo, hi = int(lo), int(hi or lo)
+        try:
+            lo, hi = int(lo), int(hi or lo)
+        except ValueError:
+            sys.exit(f"bad domain {part!r}: give ids like 0 or 3,5 or 0-232")
         if not 0 <= lo <= hi <= MAX_DOMAIN_ID:
             sys.exit(f"bad domain {part!r}: ids are 0..{MAX_DOMAIN_ID}")
         out.extend(range(lo, hi + 1))
@@ -242,16 +256,16 @@ def main():
     policy = ET.parse(a.policy).getroot()
     ks = a.keystore.resolve()
     make_ca(ks, a.days, a.ca_name)
-    made = 0
+    made, wanted = 0, set(a.enclave or ())
     for enclave in policy.iter("enclave"):
         name = move_ns(enclave.get("path"), "/vessel", a.namespace)
-        if a.enclave and name not in a.enclave:
+        if wanted and name not in wanted:
             continue
         publish, subscribe = dds_rules(enclave, "/vessel", a.namespace)
         d = make_enclave(ks, name, publish, subscribe, domains, a.days)
         print(f"enclave {name}: {d} ({len(publish)} publish, {len(subscribe)} subscribe rules)")
         made += 1
-    if a.enclave and made < len(a.enclave):
+    if wanted and made < len(wanted):
         sys.exit(f"not every --enclave is in {a.policy}")
 
 

@@ -91,7 +91,8 @@
     </enclave>
     <!-- A shore-side monitor: reads the position, the references, the
          estimate and the diagnostics; may read the guidance node's
-         parameters, not set them; publishes nothing a vessel reads. -->
+         parameters, not set them; publishes no topic a vessel reads
+         (only those parameter requests). -->
     <enclave path="/vessel/monitor">
       <profiles>
         <profile ns="/vessel" node="monitor">

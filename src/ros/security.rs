@@ -59,7 +59,13 @@ pub struct SecurityVars {
 impl SecurityVars {
     /// From the environment (empty values count as unset, as in rcl).
     pub fn from_env() -> SecurityVars {
-        let var = |k: &str| std::env::var(k).ok().filter(|v| !v.is_empty());
+        // Lossy, not `var().ok()`: a keystore path that is not UTF-8 must
+        // not count as unset (it then names no directory and says so).
+        let var = |k: &str| {
+            std::env::var_os(k)
+                .map(|v| v.to_string_lossy().into_owned())
+                .filter(|v| !v.is_empty())
+        };
         SecurityVars {
             enable: var("ROS_SECURITY_ENABLE"),
             strategy: var("ROS_SECURITY_STRATEGY"),
@@ -151,8 +157,9 @@ pub fn enclave_dir(keystore: &Path, enclave: &str) -> PathBuf {
 /// whether this build has security, and which files exist.
 ///
 /// # Errors
-/// On `Enforce`, any reason the enclave cannot be used; on `Permissive`
-/// only a malformed enclave name (rcl refuses it too).
+/// On `Enforce`, any reason the enclave cannot be used, a malformed name
+/// included; on `Permissive` none (the reason becomes the warning of
+/// [`Decision::Unsecured`]).
 pub fn decide(
     vars: &SecurityVars,
     enclave_arg: Option<&str>,
@@ -169,10 +176,10 @@ pub fn decide(
         .or(enclave_arg)
         .unwrap_or("/")
         .to_string();
-    if !valid_enclave(&enclave) {
-        return Err(SecurityError::BadEnclave(enclave));
-    }
     let usable = || -> Result<PathBuf, SecurityError> {
+        if !valid_enclave(&enclave) {
+            return Err(SecurityError::BadEnclave(enclave.clone()));
+        }
         if rmw == Rmw::Zenoh {
             return Err(SecurityError::Zenoh);
         }
@@ -278,6 +285,19 @@ mod tests {
             assert_eq!(
                 d("", Some(bad)),
                 Err(SecurityError::BadEnclave(bad.into())),
+                "{bad}"
+            );
+            // Permissive: rcl builds a directory from any override and
+            // runs unsecured when it is not there.
+            assert_eq!(
+                decide(
+                    &vars("true", "Permissive", "/ks", bad),
+                    None,
+                    Rmw::Dds,
+                    true,
+                    |_| true
+                ),
+                Ok(Decision::Unsecured(SecurityError::BadEnclave(bad.into()))),
                 "{bad}"
             );
         }
