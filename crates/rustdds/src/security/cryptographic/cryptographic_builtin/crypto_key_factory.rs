@@ -447,6 +447,18 @@ impl CryptoKeyFactory for CryptographicBuiltin {
         local_datawriter_crypto_handle,
       );
 
+    // PATCH(shared-remote-endpoint-handle): the handle stands for every
+    // endpoint of the remote participant matched with this local one, so a
+    // second one (two readers of one topic in one participant: a ROS node's
+    // /clock readers) shares the first one's keys instead of failing with
+    // "already associated with receiver-specific encode key materials".
+    if self
+      .receiver_specific_encode_key_materials
+      .contains_key(&remote_datareader_crypto_handle)
+    {
+      return Ok(remote_datareader_crypto_handle);
+    }
+
     let receiver_specific_encode_key_materials = match common_encode_key_materials {
       CommonEncodeKeyMaterials::Volatile(use_256_bit_key) => {
         let volatile_key_materials =
@@ -582,6 +594,18 @@ impl CryptoKeyFactory for CryptographicBuiltin {
         remote_participant_crypto_handle,
         local_datareader_crypto_handle,
       );
+
+    // PATCH(shared-remote-endpoint-handle): the handle stands for every
+    // endpoint of the remote participant matched with this local one, so a
+    // second one (two readers of one topic in one participant: a ROS node's
+    // /clock readers) shares the first one's keys instead of failing with
+    // "already associated with receiver-specific encode key materials".
+    if self
+      .receiver_specific_encode_key_materials
+      .contains_key(&remote_datawriter_crypto_handle)
+    {
+      return Ok(remote_datawriter_crypto_handle);
+    }
 
     let receiver_specific_encode_key_materials = match common_encode_key_materials {
       CommonEncodeKeyMaterials::Volatile(use_256_bit_key) => {
