@@ -5,8 +5,9 @@
 //!
 //! * subscribes `guidance/current/speed`, `guidance/current/direction`
 //!   (`std_msgs/Float64`), `guidance/tracking_error` and `nav/position`
-//!   (`PointStamped`) and prints one line per sample on stdout:
-//!   `speed V`, `direction RAD`, `tracking_error T XE YE`, `position T N E`;
+//!   (`PointStamped`), and `guidance/path_status` where the grant allows,
+//!   and prints one line per sample on stdout: `speed V`, `direction RAD`,
+//!   `tracking_error T XE YE`, `position T N E`, `path_status LEVEL MSG`;
 //! * with `--publish-position`, also tries to publish a false
 //!   `nav/position` (1 km off the path) at 20 Hz, and prints
 //!   `WRITER nav/position created` or `WRITER nav/position refused: ...`;
@@ -93,6 +94,14 @@ async fn run() -> Result<(), RosError> {
     let direction = node.create_subscription::<Float64>("guidance/current/direction", sub())?;
     let errors = node.create_subscription::<Vector3Stamped>("guidance/tracking_error", sub())?;
     let positions = node.create_subscription::<PointStamped>("nav/position", sub())?;
+    // Optional: a narrower grant (the foreign CA's) has no path_status.
+    let statuses = node
+        .create_subscription::<DiagnosticStatus>(
+            "guidance/path_status",
+            qos::latched_subscription(),
+        )
+        .map_err(|e| say(&format!("READER guidance/path_status refused: {e}")))
+        .ok();
     let writer = if publish_position {
         match node.create_publisher::<PointStamped>("nav/position", qos::publisher()) {
             Ok(w) => {
@@ -116,7 +125,11 @@ async fn run() -> Result<(), RosError> {
         let d = direction.async_stream();
         let e = errors.async_stream();
         let p = positions.async_stream();
-        futures::pin_mut!(s, d, e, p);
+        let st = match &statuses {
+            Some(sub) => sub.async_stream().left_stream(),
+            None => futures::stream::pending().right_stream(),
+        };
+        futures::pin_mut!(s, d, e, p, st);
         let mut tick = tokio::time::interval(Duration::from_millis(50));
         let mut k = 0u32;
         loop {
@@ -129,6 +142,7 @@ async fn run() -> Result<(), RosError> {
                     m.vector.x,
                     m.vector.y
                 )),
+                Some(Ok((m, _))) = st.next() => say(&format!("path_status {} {}", m.level, m.message)),
                 Some(Ok((m, _))) = p.next() => say(&format!(
                     "position {} {} {}",
                     time_to_secs(&m.header.stamp),
@@ -150,7 +164,7 @@ async fn run() -> Result<(), RosError> {
         Finished::Signalled(sig) => log::info!("stopping on {sig:?}"),
         Finished::Completed(()) => {}
     }
-    drop((speed, direction, errors, positions, writer));
+    drop((speed, direction, errors, positions, statuses, writer));
     node.shutdown(background).await;
     Ok(())
 }

@@ -14,8 +14,8 @@ watched by a monitor that holds the read-only /vessel/monitor enclave
 * the monitor itself, asked to publish positions, is refused by its own
   permissions (a grant without nav/position).
 
-Apart from the loop: a planner holding /vessel/planner sends a path, and
-the two gaps of RustDDS's security (sim time, latched topics) are pinned.
+The loop runs on the sim's /clock. Apart from it: a planner holding
+/vessel/planner sends a path, and the path_status gap is pinned.
 """
 
 import math
@@ -44,8 +44,7 @@ from node_harness import (
 )
 
 DOMAIN = 73
-GAP_DOMAIN = 74  # test_sim_time_is_an_upstream_gap, away from the module's loop
-PATH_DOMAIN = 75  # test_a_planner_path_over_sros2
+PATH_DOMAIN = 75  # test_a_planner_path_over_sros2, away from the module's loop
 T_END_S = 250.0
 WINDOW_S = 20.0
 KEYSTORE_SCRIPT = REPO / "launch_scripts" / "sros2_keystore.py"
@@ -65,7 +64,7 @@ FOREIGN_POLICY = """<policy version="0.2.0"><enclaves><enclave path="/vessel/mon
 
 
 def make_keystore(path, policy=None):
-    argv = [sys.executable, str(KEYSTORE_SCRIPT), str(path), "--domain", f"{DOMAIN},{GAP_DOMAIN},{PATH_DOMAIN}"]
+    argv = [sys.executable, str(KEYSTORE_SCRIPT), str(path), "--domain", f"{DOMAIN},{PATH_DOMAIN}"]
     if policy:
         argv += ["--policy", str(policy)]
     r = subprocess.run(argv, capture_output=True, text=True)
@@ -124,11 +123,11 @@ def secure_loop(keystores):
         procs.append(monitor)
         rogue = start_probe(foreign, "--publish-position")
         procs.append(rogue)
-        # Without use_sim_time: its /clock reader and ros2-client's own would
-        # be two readers of one secure topic in one participant, which
-        # RustDDS 0.15.1's crypto cannot key (test_sim_time_is_an_upstream_gap).
-        # The law's dt comes from the position stamps (sim time) anyway.
-        guidance = start_secure(guidance_bin(), ks, GUIDANCE_NODE)
+        # On sim time: its /clock reader and ros2-client's own are two
+        # readers of one secure topic in one participant, which RustDDS
+        # 0.15.1's crypto could not key (crates/rustdds, PATCHES.md,
+        # shared-remote-endpoint-handle).
+        guidance = start_secure(guidance_bin(), ks, GUIDANCE_NODE, "-p", "use_sim_time:=true")
         procs.append(guidance)
         if "no DDS Security" in guidance.output():
             pytest.fail("binaries built without --features security")
@@ -196,6 +195,10 @@ def test_secure_closed_loop_converges(secure_loop):
     stamps = [t for t, _, _ in errors]
     assert all(b > a for a, b in zip(stamps, stamps[1:]))
     assert len(stamps) >= 0.95 * (T_END_S / 0.05), f"{len(stamps)} steps answered"
+    # On use_sim_time the node publishes no reference before a /clock has
+    # reached it, so the answers above are the clock's too; its writer keyed
+    # both of the node's /clock readers.
+    assert "already associated" not in secure_loop["sim"].output()
 
 
 def test_intruder_without_credentials_sees_and_moves_nothing(secure_loop):
@@ -235,40 +238,24 @@ def test_monitor_enclave_may_read_but_not_publish_positions(secure_loop):
     print(re.search(r"WRITER nav/position refused: .*", out).group(0))
 
 
-def test_sim_time_is_an_upstream_gap(keystores):
-    """With use_sim_time the guidance node has two readers of /clock (ours,
-    rosgraph_msgs/Clock, and ros2-client's spinner's): RustDDS 0.15.1's
-    builtin crypto keys a matched remote reader by (local writer, remote
-    participant), so the sim's /clock writer cannot register the second
-    ("The CryptoHandle N was already associated with receiver-specific
-    encode key materials") and no clock arrives: the node publishes no
-    reference. Pinned so that a fixed RustDDS shows up here (README,
-    "SROS2")."""
-    ks, _ = keystores
-    monitor = start_probe(ks, domain=GAP_DOMAIN)
-    guidance = start_secure(guidance_bin(), ks, GUIDANCE_NODE, "-p", "use_sim_time:=true", domain=GAP_DOMAIN)
-    sim = start_secure(sim_bin(), ks, SIM_NODE, "-p", "time_scale:=10.0", domain=GAP_DOMAIN)
-    try:
-        time.sleep(8.0)
-        sim_out, g_out = sim.output(), guidance.output()
-    finally:
-        for p in (sim, guidance, monitor):
-            p.stop()
-    print([line for line in sim_out.splitlines() if "already associated" in line][:1])
-    assert not probe_lines(monitor, "tracking_error"), "sim time over SROS2 works now: update the README and test"
-    assert "no /clock has arrived" in g_out
-    assert "already associated with receiver-specific encode key materials" in sim_out
+def test_path_status_reaches_no_secure_monitor(secure_loop):
+    """The monitor, allowed to read guidance/path_status, gets none (the
+    node publishes one at start, latched): README, "SROS2". Pinned."""
+    m = secure_loop["monitor"]
+    assert "READER guidance/path_status refused" not in m.output()
+    assert not [line for line in m.lines if line.startswith("path_status ")], \
+        "path_status over SROS2 works now: update the README and tests"
 
 
 @pytest.mark.parametrize("durability", ["volatile", "latched"])
 def test_a_planner_path_over_sros2(keystores, durability):
-    """A mission planner holding /vessel/planner sends one path. A volatile
-    path (rclpy's default QoS) reaches the node and replaces the waypoints;
-    a latched one does not, and no guidance/path_status (transient local)
-    reaches the planner either way: RustDDS 0.15.1's security delivers no
-    sample of a transient-local writer, live or historical. On plain DDS
-    the same probe gets both statuses (README, "SROS2"). Pinned so that a
-    fixed RustDDS shows up here."""
+    """A mission planner holding /vessel/planner sends one path, volatile
+    (rclpy's default QoS; it matches the node's volatile path reader) or
+    latched (both of its path readers, in one participant: keyed by
+    crates/rustdds's shared-remote-endpoint-handle patch); the node takes
+    it. No guidance/path_status reaches a secure reader, the planner's or
+    the monitor's (README, "SROS2"); on plain DDS the same probe gets every
+    status. Pinned so that a fix shows up here."""
     ks, _ = keystores
     guidance = start_secure(guidance_bin(), ks, GUIDANCE_NODE, domain=PATH_DOMAIN)
     planner = start_probe(ks, "--publish-path", durability, domain=PATH_DOMAIN, enclave="/vessel/planner")
@@ -286,8 +273,8 @@ def test_a_planner_path_over_sros2(keystores, durability):
         for p in (planner, guidance):
             p.stop()
     sent = [line for line in planner.lines if line.startswith("PATH sent")]
-    assert sent and sent[0].startswith("PATH sent 321.5 "), p_out
-    assert (taken in g_out) == (durability == "volatile"), g_out[-3000:]
+    assert sent and sent[0] == f"PATH sent 321.5 {1 if durability == 'volatile' else 2}", p_out
+    assert taken in g_out, g_out[-3000:]
     statuses = [line for line in planner.lines if line.startswith("PATH_STATUS")]
     assert not statuses, "path_status over SROS2 works now: update the README and test\n" + p_out
 
@@ -318,7 +305,7 @@ def test_keystore_layout_and_permissions_follow_the_policy(keystores):
                            capture_output=True, text=True)
         assert v.returncode == 0, v.stderr
     perm = (enclave / "permissions.xml").read_text()
-    assert f"<domains><id>{DOMAIN}</id><id>{GAP_DOMAIN}</id><id>{PATH_DOMAIN}</id></domains>" in perm
+    assert f"<domains><id>{DOMAIN}</id><id>{PATH_DOMAIN}</id></domains>" in perm
     assert "<topic>rt/vessel/guidance/heading_ref</topic>" in perm
     assert "<topic>rq/vessel/los_guidance/set_parametersRequest</topic>" in perm
     monitor = (ks / "enclaves" / "vessel" / "monitor" / "permissions.xml").read_text()
