@@ -13,11 +13,11 @@
 #    exists and does not nest.
 # 3. Inside: cargo test (all targets, then doc tests), the unit tests of the
 #    patched RustDDS (crates/rustdds: upstream's and those of the patches),
-#    cargo build --release --features zenoh,security of binaries and
-#    examples (the rclpy tests run these; the Zenoh and SROS2 tests need the
-#    features), the ROS plumbing's unit tests with them, the ROS package check (tests/colcon_package.sh:
-#    colcon build in a temporary workspace, ament index checks), and the
-#    rclpy tests once per venv.
+#    the ROS package check (tests/colcon_package.sh: colcon build in a
+#    temporary workspace, ament index checks), cargo build --release
+#    --features zenoh,security of binaries and examples (the rclpy tests
+#    run these; the Zenoh and SROS2 tests need the features), the ROS
+#    plumbing's unit tests with them, and the rclpy tests once per venv.
 #
 # Ends with a summary line "run_all: N passed, N failed, N skipped" and exits
 # non-zero if anything failed.
@@ -133,13 +133,15 @@ run_step cargo-test cargo cargo test --workspace --all-targets --no-fail-fast
 run_step cargo-doctest cargo cargo test --workspace --doc
 run_step rustdds-patched cargo cargo test --locked --manifest-path crates/rustdds/Cargo.toml --lib \
   --target-dir "$ROOT/target/rustdds"
+# Before the feature build: colcon builds the package as a ROS user would,
+# without features, into this checkout's target/ (whose dependencies it
+# reuses), so its binaries would otherwise replace the feature build's.
+run_step colcon-package pytest "$ROOT/tests/colcon_package.sh"
 run_step cargo-build-release none cargo build --release --features zenoh,security --bins --examples
 # The unit tests of the ROS plumbing with both features (Zenoh session
 # config, router check; security decisions), in release so they reuse the
 # build above.
 run_step cargo-test-features cargo cargo test --release --features zenoh,security --lib ros::
-# After the release build, whose artifacts the colcon build reuses.
-run_step colcon-package pytest "$ROOT/tests/colcon_package.sh"
 
 for d in $DISTROS; do
   if venv_ok "$d"; then

@@ -111,6 +111,12 @@ fn prepare<C: ParamTable + std::fmt::Debug, I: IntoIterator<Item = String>>(
     let mut config = C::default();
     for (name, value) in args.effective_params() {
         if name == USE_SIM_TIME {
+            // The node builder checks it too; here it stops the node before
+            // any participant exists (whose threads would log as it ends).
+            if value.as_bool().is_none() {
+                let reason = format!("must be a bool, got {} {value}", value.type_name());
+                return Err(NodeError::Config(format!("{name}: {reason}")));
+            }
             continue;
         }
         match config.assign(&name, &value) {
