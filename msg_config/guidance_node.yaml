@@ -1,5 +1,6 @@
-# Parameters of guidance_node (node `los_guidance`): the paper's Section VI
-# values. They equal the built-in defaults, so a bare start behaves the same.
+# Parameters of guidance_node (node `los_guidance`): the paper's Section VI,
+# its path and end_of_path: continue. The built-in defaults differ in these
+# two only: a bare node has no path (it waits for one) and stops at the end.
 # Units in brackets and in the names; frames: local NED (x North, y East).
 # Generated from the node's parameter table (`adaptive_los params-file guidance`);
 # `guidance_node --help` and `describe_parameters` say the same.
@@ -58,9 +59,26 @@
     # Lower limit of the surge reference u_rd, eq. (37) (the vessel's speed
     # range). [m/s] range [0, 100]
     u_rd_min_m_s: 0.0
-    # Upper limit of u_rd; while a limit binds, theta_x_hat is frozen
-    # (anti-windup). [m/s] range [0.01, 100]
+    # Upper limit of u_rd (the hull's top speed through the water); while a limit
+    # binds, the particle waits for the vessel. [m/s] range [0.01, 100]
     u_rd_max_m_s: 20.0
+    # Past the last waypoint: stop (the particle stops there; once the vessel has
+    # passed it, surge_ref is 0 and the route is complete) or continue (the
+    # paper's: on along the last segment). (one of: continue, stop)
+    end_of_path: continue
+
+    # --- Following and the estimate's status (docs/EQUATIONS.md, 10.1) ---
+    # Time constant of the follow check (is the vessel making u_rd and psi_d?) and
+    # of the estimate's uncertainty envelope. [s] range [0.1, 600]
+    follow_window_s: 5.0
+    # ur this far below u_rd holds theta_x_hat; lasting over follow_window_s, the
+    # hull is slow and the particle waits for it. [m/s] range [0.01, 10]
+    follow_surge_tol_m_s: 0.3
+    # A heading this far off psi_d holds theta_y_hat. [rad] range [0.01, 3.2]
+    follow_heading_tol_rad: 0.3490658503988659
+    # The current estimate is converged once its uncertainty stays below this.
+    # [m/s] range [1e-6, 10]
+    converged_tol_m_s: 0.05
 
     # --- Input checks and timing ---
     # Faster ur or vr readings are dropped as sensor faults. [m/s]

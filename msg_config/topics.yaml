@@ -42,6 +42,7 @@ guidance_node:
     guidance/current/speed:       {type: std_msgs/msg/Float64, qos: reliable_transient_local, note: Uc_hat m/s}
     guidance/current/direction:   {type: std_msgs/msg/Float64, qos: reliable_transient_local, note: "beta_c_hat rad, direction the current flows toward"}
     guidance/current/velocity:    {type: geometry_msgs/msg/Vector3Stamped, qos: reliable_transient_local, note: "Vc_hat in output_frame (ned: x North, y East)"}
+    guidance/current/status:      {type: diagnostic_msgs/msg/DiagnosticStatus, qos: reliable_transient_local, note: "the estimate's status: level OK converged, WARN converging or held, ERROR invalid; values status, uncertainty_m_s, direction_uncertainty_deg, reason"}
     guidance/tracking_error:      {type: geometry_msgs/msg/Vector3Stamped, qos: reliable, note: "x = xe, y = ye, m"}
     /diagnostics:                 {type: diagnostic_msgs/msg/DiagnosticArray, qos: reliable, note: "1 Hz; says the lifecycle state"}
     ~/transition_event:           {type: lifecycle_msgs/msg/TransitionEvent, qos: reliable, note: "every lifecycle transition"}

@@ -6,11 +6,11 @@ mod common;
 
 use std::time::Duration;
 
-use common::{guidance_exe, inside_private_net, serial, NodeProc};
+use common::{guidance_exe, inside_private_net, paper_params, serial, NodeProc};
 
 /// The node's output over `seconds` of running with `ros_args`.
 fn output_of(ros_args: &[&str], domain: u16, seconds: f64) -> String {
-    let mut args = vec!["--ros-args"];
+    let mut args = vec!["--ros-args", "--params-file", paper_params()];
     args.extend_from_slice(ros_args);
     let mut g = NodeProc::spawn("guidance_node", guidance_exe(), &args, domain);
     std::thread::sleep(Duration::from_secs_f64(seconds));

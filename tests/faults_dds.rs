@@ -78,7 +78,7 @@ impl Feed {
 }
 
 async fn start_guidance(domain: u16, args: &[&str]) -> NodeProc {
-    let mut a = vec!["--ros-args"];
+    let mut a = vec!["--ros-args", "--params-file", paper_params()];
     a.extend_from_slice(args);
     let mut g = NodeProc::spawn("guidance_node", guidance_exe(), &a, domain);
     g.wait_for_line(UP, 20 * S).await;

@@ -191,7 +191,7 @@ fn receive_errors_are_counted_and_reported() {
 
 #[test]
 fn waypoints_beyond_max_position_are_rejected() {
-    let mut node = GuidanceNode::new(GuidanceConfig::default()).unwrap();
+    let mut node = GuidanceNode::new(GuidanceConfig::paper()).unwrap();
     let err = node
         .set_param(
             "waypoints",
@@ -203,7 +203,7 @@ fn waypoints_beyond_max_position_are_rejected() {
         .set_param("max_position_m", &ParamValue::Double(-1.0))
         .unwrap_err();
     assert!(err.to_string().contains("max_position_m"), "{err}");
-    assert_eq!(*node.config(), GuidanceConfig::default());
+    assert_eq!(*node.config(), GuidanceConfig::paper());
 }
 
 // ---------------------------------------------------- restarts and stamps
@@ -279,7 +279,8 @@ fn a_single_bad_stamp_never_restarts_guidance_nor_touches_the_estimate() {
             let b = feed(&mut twin, t, p(t)).unwrap();
             assert_eq!(a, b, "{name}: at {t}");
         }
-        assert!(node.take_events().is_empty(), "{name}: no restart, no gap");
+        let events = restarts_and_gaps(node.take_events());
+        assert!(events.is_empty(), "{name}: no restart, no gap: {events:?}");
         let r = node.report(t0 + 2.0);
         assert_eq!(value(&r, "source_restarts"), "0", "{name}");
         assert_eq!(value(&r, "rejected_messages"), "1", "{name}");
@@ -360,9 +361,10 @@ fn stale_position_is_reported_without_any_message_and_fresh_data_resumes() {
     let out = feed(&mut node, t + 2.55, PointNed::new(48.0, 52.0)).unwrap();
     assert!((out.time_s - (t + 2.55)).abs() < 1e-9);
     assert!(node.report(t + 2.6).level <= Level::Warn);
+    let events = restarts_and_gaps(node.take_events());
     assert!(
-        node.take_events().is_empty(),
-        "no gap reset below reset_after_s"
+        events.is_empty(),
+        "no gap reset below reset_after_s: {events:?}"
     );
 }
 
@@ -405,11 +407,13 @@ fn a_long_gap_reinitialises_the_observers_and_keeps_the_current() {
         "{}",
         r.message
     );
-    // The step after integrates normally again.
+    // The step after integrates normally again (theta_y_hat; theta_x_hat
+    // is held: u_rd is at its 20 m/s limit 40 m behind the particle, which
+    // cannot wait by more than standing still, docs/EQUATIONS.md 10.1).
     let next = feed(&mut node, t1 + DT, PointNed::new(70.2, 60.2)).unwrap();
     assert_ne!(
-        next.adaptive().unwrap().observer.theta_x_hat_m_s,
-        out.adaptive().unwrap().observer.theta_x_hat_m_s
+        next.adaptive().unwrap().observer.theta_y_hat_m_s,
+        out.adaptive().unwrap().observer.theta_y_hat_m_s
     );
 }
 
@@ -464,7 +468,7 @@ fn step_after_gap_in_the_core_and_the_fallback_of_the_comparison_laws() {
 
 #[test]
 fn reset_after_s_must_lie_in_zero_to_max_step() {
-    let mut node = GuidanceNode::new(GuidanceConfig::default()).unwrap();
+    let mut node = GuidanceNode::new(GuidanceConfig::paper()).unwrap();
     for v in [0.0, -1.0, 5.5, f64::NAN] {
         let err = node
             .set_param("reset_after_s", &ParamValue::Double(v))
@@ -642,7 +646,7 @@ fn two_sources_are_reported_and_losses_counted() {
 /// changes nothing.
 #[test]
 fn a_one_hertz_source_restart_is_detected_and_a_glitch_ignored() {
-    let mut node = GuidanceNode::new(GuidanceConfig::default()).unwrap();
+    let mut node = GuidanceNode::new(GuidanceConfig::paper()).unwrap();
     let p = |t: f64| PointNed::new(-3.0 + 4.0 * t, 2.0 + 4.0 * t);
     for k in 0..60 {
         let t = 1000.0 + k as f64;
@@ -668,4 +672,18 @@ fn a_one_hertz_source_restart_is_detected_and_a_glitch_ignored() {
         node.take_events().as_slice(),
         [NodeEvent::SourceRestarted { .. }]
     ));
+}
+
+/// The restart and gap events of `events` (the estimate's status events
+/// come and go with the open-loop feed).
+fn restarts_and_gaps(events: Vec<NodeEvent>) -> Vec<NodeEvent> {
+    events
+        .into_iter()
+        .filter(|e| {
+            matches!(
+                e,
+                NodeEvent::SourceRestarted { .. } | NodeEvent::ResumedAfterGap { .. }
+            )
+        })
+        .collect()
 }

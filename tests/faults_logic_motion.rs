@@ -85,7 +85,7 @@ fn far_off_the_path_no_wind_up_and_the_estimate_recovers() {
         ..SimConfig::default()
     };
     // A vessel that does at most 8 m/s, so it stays far off for minutes.
-    let mut g = GuidanceConfig::default();
+    let mut g = GuidanceConfig::paper();
     g.law.u_rd_max_m_s = Some(8.0);
     let mut l = Loop::new(sim, g);
     let (mut max_ty, mut max_tx, mut far_s, mut limited_s) = (0.0f64, 0.0f64, 0.0, 0.0);
@@ -142,7 +142,7 @@ fn current_faster_than_the_vessel_stays_bounded_and_is_reported() {
         },
         ..SimConfig::default()
     };
-    let mut g = GuidanceConfig::default();
+    let mut g = GuidanceConfig::paper();
     g.law.theta_y_bound_m_s = 5.0;
     g.law.u_rd_max_m_s = Some(4.0);
     let mut l = Loop::new(sim, g);
@@ -167,54 +167,54 @@ fn current_faster_than_the_vessel_stays_bounded_and_is_reported() {
     );
 }
 
-/// u_rd held at the top of the vessel's speed range: theta_x_hat is frozen
-/// for the whole stretch (bit-identical before and after), and the loop
+/// u_rd held at the top of the vessel's speed range (5.2 m/s, where the
+/// steady state needs 5.47): the particle waits for the vessel
+/// (docs/EQUATIONS.md 10.1), so xe stays within a metre (a particle at Ut
+/// would leave it about 0.3 m/s x 100 s = 30 m behind; measured 0.18 m),
+/// (38) holds and theta_x_hat does not wind up (0.037 m/s off while the
+/// autopilot slows to the new limit, 1e-5 at the end), and the loop
 /// converges again once the limit is lifted.
 #[test]
-fn theta_x_hat_is_frozen_while_u_rd_is_limited() {
-    let mut l = Loop::new(SimConfig::default(), GuidanceConfig::default());
+fn the_particle_waits_while_u_rd_is_limited_and_theta_x_hat_does_not_wind_up() {
+    let mut l = Loop::new(SimConfig::default(), GuidanceConfig::paper());
     l.run_until(150.0, |_, _| {});
     let converged = l.last();
     let (de, _) = current_error(&converged, 1.0, -40.0);
     assert!(de < 0.01 && !converged.u_rd_limited());
-    // The vessel can do only 5.2 m/s; the steady state needs 5.47 m/s.
+    let tx_converged = converged.adaptive().unwrap().observer.theta_x_hat_m_s;
     l.guidance
         .set_param("u_rd_max_m_s", &ParamValue::Double(5.2))
         .unwrap();
     let mut limited = Vec::new();
     l.run_until(250.0, |_, o| {
+        let a = o.adaptive().unwrap();
         limited.push((
             o.u_rd_limited(),
-            o.adaptive().unwrap().observer.theta_x_hat_m_s,
+            a.observer.theta_x_hat_m_s,
+            o.errors.xe_m,
+            a.particle_speed_m_s,
         ))
     });
-    let first = limited.iter().position(|(lim, _)| *lim).unwrap();
+    let first = limited.iter().position(|(lim, ..)| *lim).unwrap();
     let stretch = &limited[first + 1..];
-    assert!(stretch.iter().all(|(lim, _)| *lim), "limited throughout");
-    let tx0 = limited[first].1;
-    assert!(
-        stretch.iter().all(|(_, tx)| *tx == tx0),
-        "theta_x_hat frozen"
-    );
-    let during = l.last();
-    println!(
-        "limited for {:.0} s: xe grew to {:.1} m, theta_x_hat {:.6} -> {:.6}",
-        stretch.len() as f64 * DT,
-        during.errors.xe_m,
-        converged.adaptive().unwrap().observer.theta_x_hat_m_s,
-        during.adaptive().unwrap().observer.theta_x_hat_m_s
-    );
-    assert!(
-        during.errors.xe_m < -10.0,
-        "the vessel fell behind: {}",
-        during.errors.xe_m
-    );
-    assert!(
-        (during.adaptive().unwrap().observer.theta_x_hat_m_s
-            - converged.adaptive().unwrap().observer.theta_x_hat_m_s)
-            .abs()
-            < 0.01
-    );
+    assert!(stretch.iter().all(|(lim, ..)| *lim), "limited throughout");
+    let worst_tx = stretch
+        .iter()
+        .map(|(_, tx, ..)| (tx - tx_converged).abs())
+        .fold(0.0, f64::max);
+    let worst_xe = stretch
+        .iter()
+        .map(|(_, _, xe, _)| xe.abs())
+        .fold(0.0, f64::max);
+    let (_, tx_end, _, speed) = stretch[stretch.len() - 1];
+    let end_tx = (tx_end - tx_converged).abs();
+    println!("theta_x_hat drift worst {worst_tx:.2e} m/s, at the end {end_tx:.2e}; worst |xe| {worst_xe:.3} m, particle at {speed:.3} m/s");
+    // The autopilot takes a few seconds to slow to the new limit, which
+    // the particle's rule takes as made at once: a transient, then back.
+    assert!(worst_tx < 0.05, "theta_x_hat wound up by {worst_tx}");
+    assert!(end_tx < 0.005, "theta_x_hat ends {end_tx} off");
+    assert!(worst_xe < 1.0, "the vessel fell behind: {worst_xe} m");
+    assert!(speed < 5.0 - 0.1, "the particle waits: {speed} m/s");
     l.guidance
         .set_param("u_rd_max_m_s", &ParamValue::Double(20.0))
         .unwrap();
@@ -244,7 +244,7 @@ fn closed_loop_converges_with_drops_and_jitter() {
         },
         ..SimConfig::default()
     };
-    let mut l = Loop::new(sim, GuidanceConfig::default());
+    let mut l = Loop::new(sim, GuidanceConfig::paper());
     l.run_until(250.0, |_, _| {});
     let out = l.last();
     let (de, dd) = current_error(&out, 1.0, -40.0);
@@ -274,7 +274,7 @@ fn nan_bursts_and_a_compass_glitch_are_survived() {
         },
         ..SimConfig::default()
     };
-    let mut l = Loop::new(sim, GuidanceConfig::default());
+    let mut l = Loop::new(sim, GuidanceConfig::paper());
     let mut stale_seen = 0;
     for k in 1..=300 {
         let t = k as f64;
@@ -311,7 +311,7 @@ fn a_stuck_position_sensor_is_flagged() {
         },
         ..SimConfig::default()
     };
-    let mut l = Loop::new(sim, GuidanceConfig::default());
+    let mut l = Loop::new(sim, GuidanceConfig::paper());
     l.run_until(99.0, |_, _| {});
     assert!(!l.guidance.report(99.0).message.contains("frozen"));
     l.run_until(103.0, |_, _| {});
@@ -328,9 +328,9 @@ fn a_stuck_position_sensor_is_flagged() {
 /// the vessel is 100 s down the path) re-converges.
 #[test]
 fn guidance_restarted_mid_run_reconverges() {
-    let mut l = Loop::new(SimConfig::default(), GuidanceConfig::default());
+    let mut l = Loop::new(SimConfig::default(), GuidanceConfig::paper());
     l.run_until(100.0, |_, _| {});
-    l.guidance = GuidanceNode::new(GuidanceConfig::default()).unwrap();
+    l.guidance = GuidanceNode::new(GuidanceConfig::paper()).unwrap();
     let mut conv_at = None;
     l.run_until(600.0, |t, o| {
         let ok = o.errors.xe_m.abs() < 0.1 && o.errors.ye_m.abs() < 0.1;
@@ -351,7 +351,7 @@ fn guidance_restarted_mid_run_reconverges() {
 /// detected from the stamps, guidance restarts and re-converges.
 #[test]
 fn sim_restarted_is_detected_and_guidance_reconverges() {
-    let mut l = Loop::new(SimConfig::default(), GuidanceConfig::default());
+    let mut l = Loop::new(SimConfig::default(), GuidanceConfig::paper());
     l.run_until(150.0, |_, _| {});
     l.restart_sim(SimConfig::default());
     l.run_until(250.0, |_, _| {});

@@ -40,7 +40,7 @@ fn live_node() -> GuidanceNode {
     let config = GuidanceConfig {
         datum_latitude_deg: 63.44,
         datum_longitude_deg: 10.4,
-        ..GuidanceConfig::default()
+        ..GuidanceConfig::paper()
     };
     let mut node = GuidanceNode::new(config).unwrap();
     for k in 0..100 {

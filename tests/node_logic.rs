@@ -26,6 +26,7 @@ fn check_params_file<C: ParamTable + std::fmt::Debug + PartialEq>(
     node: &str,
     generated: String,
     regenerate: &str,
+    values: C,
 ) {
     let path = format!("{}/msg_config/{file}", env!("CARGO_MANIFEST_DIR"));
     let committed = std::fs::read_to_string(&path).unwrap();
@@ -36,6 +37,7 @@ fn check_params_file<C: ParamTable + std::fmt::Debug + PartialEq>(
     let args = args_with_file(file, node);
     let mut c = C::default();
     let mut seen = 0;
+    let values_are = values;
     for (name, value) in args.effective_params() {
         if name == "use_sim_time" {
             assert_eq!(value, ParamValue::Bool(false));
@@ -48,19 +50,31 @@ fn check_params_file<C: ParamTable + std::fmt::Debug + PartialEq>(
     // commented (rcl cannot type `[]`).
     let empty_arrays = C::specs()
         .iter()
-        .filter(|s| matches!(s.get(&C::default()), ParamValue::DoubleArray(v) if v.is_empty()))
+        .filter(|s| matches!(s.get(&values_are), ParamValue::DoubleArray(v) if v.is_empty()))
         .count();
     assert_eq!(seen + empty_arrays, C::specs().len());
-    assert_eq!(c, C::default());
+    assert_eq!(c, values_are);
 }
 
+/// The guidance file is the paper's scenario: the defaults with its path
+/// and `end_of_path: continue` (a bare node waits for a path).
 #[test]
-fn guidance_parameter_file_is_the_table_and_the_defaults() {
+fn guidance_parameter_file_is_the_table_and_the_papers_scenario() {
     check_params_file::<GuidanceConfig>(
         "guidance_node.yaml",
         "los_guidance",
         GuidanceConfig::params_file(),
         "guidance",
+        GuidanceConfig::paper(),
+    );
+    let bare = GuidanceConfig::default();
+    let paper = GuidanceConfig::paper();
+    assert!(bare.waypoints_ne.is_empty() && !bare.has_path());
+    assert_eq!(paper.waypoints_ne, [0.0, 0.0, 60.0, 200.0]);
+    assert_eq!(bare.law.end_of_path, adaptive_los_core::EndOfPath::Stop);
+    assert_eq!(
+        paper.law.end_of_path,
+        adaptive_los_core::EndOfPath::Continue
     );
 }
 
@@ -71,6 +85,7 @@ fn sim_parameter_file_is_the_table_and_the_defaults() {
         "vessel_sim",
         SimConfig::params_file(),
         "vessel-sim",
+        SimConfig::default(),
     );
 }
 
@@ -81,7 +96,7 @@ fn otter_guidance_file_has_the_otter_scenarios_law() {
     use adaptive_los::sim::{Scenario, OTTER_SCENARIO_YAML};
     let scenario = Scenario::from_yaml(OTTER_SCENARIO_YAML).expect("the Otter scenario");
     let args = args_with_file("guidance_otter.yaml", "los_guidance");
-    let mut c = GuidanceConfig::default();
+    let mut c = GuidanceConfig::paper();
     let mut seen = Vec::new();
     for (name, value) in args.effective_params() {
         if name != "use_sim_time" {
@@ -112,7 +127,7 @@ fn otter_guidance_file_has_the_otter_scenarios_law() {
 
 #[test]
 fn invalid_sets_are_rejected_with_a_reason_and_the_old_value_kept() {
-    let mut node = GuidanceNode::new(GuidanceConfig::default()).unwrap();
+    let mut node = GuidanceNode::new(GuidanceConfig::paper()).unwrap();
     // Out of its own range, and inside it but not Hurwitz with kx = 0.5, eq. (41).
     let err = node.set_param("k4", &ParamValue::Double(-1.0)).unwrap_err();
     assert_eq!(err.to_string(), "k4 = -1.0 must lie in [1e-6, 1e6] 1/s^2");
@@ -133,7 +148,7 @@ fn invalid_sets_are_rejected_with_a_reason_and_the_old_value_kept() {
         .set_param("kx", &ParamValue::String("fast".into()))
         .unwrap_err();
     assert!(err.to_string().contains("double"), "{err}");
-    assert_eq!(*node.config(), GuidanceConfig::default());
+    assert_eq!(*node.config(), GuidanceConfig::paper());
 }
 
 fn feed(
@@ -155,7 +170,7 @@ fn feed(
 
 #[test]
 fn a_gain_change_shows_in_the_next_reference() {
-    let mut node = GuidanceNode::new(GuidanceConfig::default()).unwrap();
+    let mut node = GuidanceNode::new(GuidanceConfig::paper()).unwrap();
     // Just behind the particle, so u_rd stays inside [0, 20] m/s for both gains.
     let p = PointNed::new(-1.0, -1.0);
     let before = feed(&mut node, 0.0, p).unwrap();
@@ -181,7 +196,7 @@ fn a_gain_change_shows_in_the_next_reference() {
 
 #[test]
 fn stale_inputs_stop_references_and_fresh_ones_resume_them() {
-    let mut node = GuidanceNode::new(GuidanceConfig::default()).unwrap();
+    let mut node = GuidanceNode::new(GuidanceConfig::paper()).unwrap();
     let p = PointNed::new(0.0, 0.0);
     assert_eq!(
         node.on_position(0.0, p, 0.0),
@@ -209,7 +224,7 @@ fn stale_inputs_stop_references_and_fresh_ones_resume_them() {
 
 #[test]
 fn non_finite_and_backward_inputs_are_dropped_and_counted() {
-    let mut node = GuidanceNode::new(GuidanceConfig::default()).unwrap();
+    let mut node = GuidanceNode::new(GuidanceConfig::paper()).unwrap();
     let p = PointNed::new(0.0, 0.0);
     feed(&mut node, 1.0, p).unwrap();
     assert!(matches!(
@@ -236,7 +251,7 @@ fn non_finite_and_backward_inputs_are_dropped_and_counted() {
 
 #[test]
 fn diagnostics_carry_every_internal_state() {
-    let mut node = GuidanceNode::new(GuidanceConfig::default()).unwrap();
+    let mut node = GuidanceNode::new(GuidanceConfig::paper()).unwrap();
     feed(&mut node, 0.0, PointNed::new(-20.0, 10.0)).unwrap();
     let report = node.report(0.5);
     for key in [
@@ -262,7 +277,7 @@ fn diagnostics_carry_every_internal_state() {
 #[test]
 fn sim_and_guidance_logic_close_the_loop() {
     let mut sim = SimNode::new(SimConfig::default()).unwrap();
-    let mut guidance = GuidanceNode::new(GuidanceConfig::default()).unwrap();
+    let mut guidance = GuidanceNode::new(GuidanceConfig::paper()).unwrap();
     let mut s = sim.sample();
     for _ in 0..(250 * 20) {
         let m = s.measured;

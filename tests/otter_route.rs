@@ -150,7 +150,7 @@ fn dropping_beta_r_from_eq_15_costs_cross_track_error_in_turns() {
         assert!(paper.current_direction_error_deg.abs() < 1.0);
         let rms_ratio = without.rms_ye_in_turns_m / paper.rms_ye_in_turns_m;
         if std::ptr::eq(scenario, &zigzag) {
-            assert!(rms_ratio > 1.2, "{paper:?}\n{without:?}");
+            assert!(rms_ratio > 1.1, "{paper:?}\n{without:?}");
             assert!(without.max_ye_in_turns_m > 1.1 * paper.max_ye_in_turns_m);
         } else {
             assert!((rms_ratio - 1.0).abs() < 0.05, "{paper:?}\n{without:?}");

@@ -37,7 +37,13 @@ fn soak_one_hour_of_simulated_time_with_faults() {
         let mut guidance = NodeProc::spawn(
             "guidance_node",
             guidance_exe(),
-            &["--ros-args", "-p", "use_sim_time:=true"],
+            &[
+                "--ros-args",
+                "--params-file",
+                paper_params(),
+                "-p",
+                "use_sim_time:=true",
+            ],
             domain,
         );
         guidance.wait_for_line(UP, Duration::from_secs(20)).await;

@@ -16,7 +16,7 @@ fn run(
     over_ground: bool,
 ) -> (Option<(f64, WaterFinding)>, f64, adaptive_los::node::Report) {
     let mut sim = SimNode::new(sim_config).unwrap();
-    let mut guidance = GuidanceNode::new(GuidanceConfig::default()).unwrap();
+    let mut guidance = GuidanceNode::new(GuidanceConfig::paper()).unwrap();
     let mut s = sim.sample();
     let mut first = None;
     let mut worst_late: f64 = 0.0;

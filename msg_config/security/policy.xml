@@ -38,6 +38,7 @@
             <topic>guidance/current/speed</topic>
             <topic>guidance/current/direction</topic>
             <topic>guidance/current/velocity</topic>
+            <topic>guidance/current/status</topic>
             <topic>guidance/tracking_error</topic>
             <topic>/diagnostics</topic>
             <topic>~/transition_event</topic>
@@ -104,6 +105,7 @@
             <topic>guidance/current/speed</topic>
             <topic>guidance/current/direction</topic>
             <topic>guidance/current/velocity</topic>
+            <topic>guidance/current/status</topic>
             <topic>guidance/tracking_error</topic>
             <topic>sim/current_truth</topic>
             <topic>/diagnostics</topic>

@@ -8,8 +8,8 @@ mod spec;
 mod value;
 
 pub use spec::{
-    render_help, render_params_file, wrap_text, Descriptor, ParamSpec, ParamTable, Range, Slot,
-    USE_SIM_TIME_DESCRIPTION,
+    render_help, render_params_file, render_params_file_of, wrap_text, Descriptor, ParamSpec,
+    ParamTable, Range, Slot, USE_SIM_TIME_DESCRIPTION,
 };
 pub use value::{ParamValue, ParamValueError};
 

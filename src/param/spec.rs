@@ -369,13 +369,18 @@ pub trait ParamTable: Clone + Default + 'static {
 /// comment (description, unit, range). `msg_config/*.yaml` are these files
 /// (a test keeps them so).
 pub fn render_params_file<C: ParamTable>(header: &str, node_name: &str) -> String {
+    render_params_file_of(header, node_name, &C::default())
+}
+
+/// As [`render_params_file`], with the values of `values` (a file that
+/// sets some parameters away from their defaults).
+pub fn render_params_file_of<C: ParamTable>(header: &str, node_name: &str, values: &C) -> String {
     let mut out = String::new();
     for line in header.lines() {
         let _ = writeln!(out, "#{}{line}", if line.is_empty() { "" } else { " " });
     }
     let _ = writeln!(out, "/**/{node_name}:");
     let _ = writeln!(out, "  ros__parameters:");
-    let defaults = C::default();
     for s in C::specs() {
         if let Some(section) = s.section {
             let _ = writeln!(out, "\n    # --- {section} ---");
@@ -402,7 +407,7 @@ pub fn render_params_file<C: ParamTable>(header: &str, node_name: &str) -> Strin
         for line in wrap(&atoms, 76) {
             let _ = writeln!(out, "    # {line}");
         }
-        match s.get(&defaults) {
+        match s.get(values) {
             // rcl's YAML parser cannot type an empty sequence: leave the
             // line commented, the default applies.
             ParamValue::DoubleArray(v) if v.is_empty() => {

@@ -6,6 +6,7 @@
 use adaptive_los_core::{AnyOutput, PointNed};
 
 use crate::node::frames::{quaternion_of_heading, BodyFrame, WorldFrame};
+use crate::node::guidance::estimate::EstimateReport;
 use crate::node::guidance::{GeoFix, GuidanceNode, Input, NoStep, RelativeVelocity};
 use crate::node::Report;
 use crate::ros::msg::{
@@ -225,6 +226,32 @@ pub fn output_messages(
     }
 }
 
+/// The estimate's status as `guidance/current/status`: level OK only when
+/// converged; the direction in `frame` (a heading in NED, a yaw in ENU).
+pub fn estimate_status(node_name: &str, e: &EstimateReport, frame: WorldFrame) -> DiagnosticStatus {
+    DiagnosticStatus {
+        level: e.level() as u8,
+        name: format!("{node_name}: current estimate"),
+        message: e.message(),
+        hardware_id: String::new(),
+        values: vec![
+            KeyValue::new("status", e.status.name()),
+            KeyValue::new("speed_m_s", format!("{:.6}", e.speed_m_s)),
+            KeyValue::new(
+                "direction_rad",
+                format!("{:.6}", frame.heading_to_yaw(e.direction_rad)),
+            ),
+            KeyValue::new("uncertainty_m_s", format!("{:.6}", e.uncertainty_m_s)),
+            KeyValue::new(
+                "direction_uncertainty_deg",
+                format!("{:.3}", e.direction_uncertainty_rad.to_degrees()),
+            ),
+            KeyValue::new("learned_s", format!("{:.1}", e.learned_s)),
+            KeyValue::new("reason", &e.reason),
+        ],
+    }
+}
+
 /// A diagnostics report as the one status of a `diagnostic_msgs/DiagnosticArray`.
 pub fn diagnostic_array(name: &str, report: &Report, stamp: Time) -> DiagnosticArray {
     DiagnosticArray {
@@ -240,5 +267,68 @@ pub fn diagnostic_array(name: &str, report: &Report, stamp: Time) -> DiagnosticA
                 .map(|(k, v)| KeyValue::new(k.clone(), v))
                 .collect(),
         }],
+    }
+}
+
+/// What `guidance/path_status` says.
+pub enum PathState {
+    /// No path yet: the node steers nothing (WARN: not a fault, not OK).
+    Waiting,
+    /// A path of this many waypoints is in force (OK).
+    Accepted(usize),
+    /// A path was refused for this reason (ERROR).
+    Rejected(String),
+    /// The vessel passed the last waypoint (OK).
+    Complete,
+}
+
+/// What `guidance/path_status` says about a path: waiting for one (WARN),
+/// accepted or complete (OK) or rejected (ERROR), the path's stamp and
+/// frame, so the sender can match it to what it sent.
+pub fn path_status(node_name: &str, msg: Option<&Path>, state: &PathState) -> DiagnosticStatus {
+    let (level, message) = match state {
+        PathState::Waiting => (
+            DiagnosticStatus::WARN,
+            "waiting for a path: publish nav_msgs/Path on guidance/path or set waypoints; no references until then".to_string(),
+        ),
+        PathState::Accepted(n) => (
+            DiagnosticStatus::OK,
+            format!("accepted: {n} waypoints in force"),
+        ),
+        PathState::Rejected(e) => (
+            DiagnosticStatus::ERROR,
+            format!("rejected: {e}; the previous path stays in force"),
+        ),
+        PathState::Complete => (
+            DiagnosticStatus::OK,
+            "route complete: the vessel passed the last waypoint; surge_ref 0".to_string(),
+        ),
+    };
+    let mut values = vec![KeyValue::new(
+        "source",
+        if msg.is_some() {
+            "guidance/path"
+        } else {
+            "parameters"
+        },
+    )];
+    if let Some(m) = msg {
+        values.push(KeyValue::new(
+            "stamp_sec",
+            m.header.stamp.to_nanos().div_euclid(1_000_000_000),
+        ));
+        values.push(KeyValue::new(
+            "stamp_nanosec",
+            m.header.stamp.to_nanos().rem_euclid(1_000_000_000),
+        ));
+        values.push(KeyValue::new("frame_id", &m.header.frame_id));
+        values.push(KeyValue::new("poses", m.poses.len()));
+    }
+    DiagnosticStatus {
+        level,
+        name: format!("{node_name}: path"),
+        message,
+        hardware_id: String::new(),
+        values,
     }
 }

@@ -41,6 +41,10 @@ pub struct DemoResult {
 /// The guidance node's parameters for the Otter (the Otter scenario's law).
 pub const GUIDANCE_OTTER_YAML: &str = include_str!("../../msg_config/guidance_otter.yaml");
 
+/// The paper's Section VI for the guidance node (its path; a bare node
+/// has none).
+pub const GUIDANCE_PAPER_YAML: &str = include_str!("../../msg_config/guidance_node.yaml");
+
 /// Which closed loop the demo runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum DemoVessel {
@@ -141,10 +145,14 @@ pub fn run_demo(opts: &DemoOptions) -> Result<DemoResult, NodeError> {
     let scale = format!("time_scale:={:?}", opts.time_scale);
     let mut guidance_args = ros(&["use_sim_time:=true"]);
     let mut sim_args = ros(&[&scale]);
+    let (name, params) = match opts.vessel {
+        DemoVessel::Otter => ("guidance_otter.yaml", GUIDANCE_OTTER_YAML),
+        _ => ("guidance_node.yaml", GUIDANCE_PAPER_YAML),
+    };
+    let file = opts.log_dir.join(name);
+    std::fs::write(&file, params)?;
+    guidance_args.extend(["--params-file".to_string(), file.display().to_string()]);
     if opts.vessel == DemoVessel::Otter {
-        let file = opts.log_dir.join("guidance_otter.yaml");
-        std::fs::write(&file, GUIDANCE_OTTER_YAML)?;
-        guidance_args.extend(["--params-file".to_string(), file.display().to_string()]);
         let s = otter_scenario()?;
         let p = |name: &str, v: f64| ["-p".to_string(), format!("{name}:={v:?}")];
         sim_args.extend(["-p".to_string(), "vessel_mode:=otter".to_string()]);

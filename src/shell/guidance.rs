@@ -7,7 +7,7 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use crate::ros::{Publisher, Subscription};
-use adaptive_los_core::AnyOutput;
+use adaptive_los_core::{AnyOutput, EstimateStatus};
 use futures::StreamExt;
 use ros2_client::ros2::LogLevel;
 
@@ -19,16 +19,15 @@ use super::{
 };
 use crate::node::frames::{BodyFrame, WorldFrame};
 use crate::node::guidance::{
-    Activation, DropReason, GuidanceConfig, GuidanceNode, Input, NoStep, NodeEvent, PoseInput,
-    WAYPOINTS, WAYPOINTS_GEO,
+    Activation, DropReason, GuidanceConfig, GuidanceNode, Input, Mission, NoStep, NodeEvent,
+    PoseInput,
 };
 use crate::node::rate_limit::{RateLimiter, Verdict};
 use crate::node::Level;
-use crate::param::ParamValue;
 use crate::ros::lifecycle::{Callback, LifecycleCallback, LifecycleServices, Outcome, State};
 use crate::ros::msg::{
-    DiagnosticArray, DiagnosticStatus, Float64, Imu, KeyValue, NavSatFix, Odometry,
-    Path as PathMsg, PointStamped, QuaternionStamped, Time, TwistStamped, Vector3Stamped,
+    DiagnosticArray, DiagnosticStatus, Float64, Imu, NavSatFix, Odometry, Path as PathMsg,
+    PointStamped, QuaternionStamped, Time, TwistStamped, Vector3Stamped,
 };
 use crate::ros::watchdog::{DdsHealth, DdsWatchdog};
 use crate::ros::{shutdown, RosArgs, RosError, RosNode};
@@ -198,6 +197,7 @@ struct GuidanceIo {
     current_speed: Publisher<Float64>,
     current_direction: Publisher<Float64>,
     current_velocity: Publisher<Vector3Stamped>,
+    current_status: Publisher<DiagnosticStatus>,
     tracking_error: Publisher<Vector3Stamped>,
     path_status: Publisher<DiagnosticStatus>,
     diagnostics: Publisher<DiagnosticArray>,
@@ -273,6 +273,7 @@ impl GuidanceIo {
             current_speed: advertise(node, topics::CURRENT_SPEED)?,
             current_direction: advertise(node, topics::CURRENT_DIRECTION)?,
             current_velocity: advertise(node, topics::CURRENT_VELOCITY)?,
+            current_status: advertise(node, topics::CURRENT_STATUS)?,
             tracking_error: advertise(node, topics::TRACKING_ERROR)?,
             path_status: advertise(node, topics::PATH_STATUS)?,
             diagnostics: advertise(node, topics::DIAGNOSTICS)?,
@@ -299,6 +300,7 @@ impl GuidanceIo {
             Box::new(self.current_speed),
             Box::new(self.current_direction),
             Box::new(self.current_velocity),
+            Box::new(self.current_status),
             Box::new(self.tracking_error),
             Box::new(self.path_status),
             Box::new(self.diagnostics),
@@ -339,53 +341,6 @@ impl GuidanceIo {
     }
 }
 
-/// What `guidance/path_status` says about a path: accepted (OK) or
-/// rejected (ERROR), the path's stamp and frame, so the sender can match
-/// it to what it sent.
-fn path_status(
-    node_name: &str,
-    msg: Option<&PathMsg>,
-    result: &Result<usize, String>,
-) -> DiagnosticStatus {
-    let (level, message) = match result {
-        Ok(n) => (
-            DiagnosticStatus::OK,
-            format!("accepted: {n} waypoints in force"),
-        ),
-        Err(e) => (
-            DiagnosticStatus::ERROR,
-            format!("rejected: {e}; the previous path stays in force"),
-        ),
-    };
-    let mut values = vec![KeyValue::new(
-        "source",
-        if msg.is_some() {
-            "guidance/path"
-        } else {
-            "parameters"
-        },
-    )];
-    if let Some(m) = msg {
-        values.push(KeyValue::new(
-            "stamp_sec",
-            m.header.stamp.to_nanos().div_euclid(1_000_000_000),
-        ));
-        values.push(KeyValue::new(
-            "stamp_nanosec",
-            m.header.stamp.to_nanos().rem_euclid(1_000_000_000),
-        ));
-        values.push(KeyValue::new("frame_id", &m.header.frame_id));
-        values.push(KeyValue::new("poses", m.poses.len()));
-    }
-    DiagnosticStatus {
-        level,
-        name: format!("{node_name}: path"),
-        message,
-        hardware_id: String::new(),
-        values,
-    }
-}
-
 /// The next item of an optional stream; never, for a stream not created.
 async fn next_of<S: futures::Stream + Unpin>(s: &mut Option<S>) -> Option<S::Item> {
     match s {
@@ -416,6 +371,10 @@ fn event_key(e: &NodeEvent) -> LogKey {
         NodeEvent::Internal(_) => 2,
         NodeEvent::Resumed { .. } => 3,
         NodeEvent::SeveralSources { .. } => 4,
+        NodeEvent::ParticleFasterThanHull { .. } => 5,
+        NodeEvent::HullSlow { .. } => 6,
+        NodeEvent::RouteComplete => 7,
+        NodeEvent::Estimate { .. } => 8,
     })
 }
 
@@ -445,7 +404,11 @@ fn log_input<T>(
     for e in events {
         let level = match e {
             NodeEvent::Internal(_) => LogLevel::Error,
-            NodeEvent::Resumed { .. } => LogLevel::Info,
+            NodeEvent::Resumed { .. } | NodeEvent::RouteComplete => LogLevel::Info,
+            NodeEvent::Estimate {
+                status: EstimateStatus::Converged,
+                ..
+            } => LogLevel::Info,
             _ => LogLevel::Warn,
         };
         let v = limiter.check(event_key(&e), wall_s);
@@ -500,14 +463,14 @@ async fn guidance_loop(
     let wall_s = || started.elapsed().as_secs_f64();
     let mut limiter = RateLimiter::new(DROP_LOG_PERIOD_S);
     let mut names = FrameNames::default();
-    // The latest path taken from the topic, to answer its twin (the same
-    // sample through both path subscriptions) only once.
-    let mut last_path: Option<(Time, Vec<f64>)> = None;
-    let waypoints = lock(core).config().path_ne().map_or(0, |p| p.len() / 2);
+    let start_status = match lock(core).mission() {
+        Mission::Waiting => convert::PathState::Waiting,
+        _ => convert::PathState::Accepted(lock(core).config().path_ne().map_or(0, |p| p.len() / 2)),
+    };
     published(
         "path_status",
         io.path_status
-            .publish(path_status(&fqn, None, &Ok(waypoints))),
+            .publish(convert::path_status(&fqn, None, &start_status)),
     );
     let mut watched = std::time::Instant::now();
     loop {
@@ -581,25 +544,26 @@ async fn guidance_loop(
             }
             Some(msg) = path_stream.next() => {
                 let Some(msg) = received(node, core, &mut limiter, wall_s(), Input::Path, msg) else { continue };
-                let world = lock(core).config().default_world_frame;
-                let flat = convert::path_waypoints(&msg, world);
-                if last_path.as_ref().is_some_and(|(t, f)| *t == msg.header.stamp && *f == flat) {
-                    continue;
-                }
-                last_path = Some((msg.header.stamp, flat.clone()));
+                let change = {
+                    let mut g = lock(core);
+                    let world = g.config().default_world_frame;
+                    g.path_change(msg.header.stamp.to_nanos() as f64 * 1e-9, convert::path_waypoints(&msg, world))
+                };
                 // (A path is taken in every lifecycle state: it is configuration.)
                 // Through the parameters, so that `waypoints` always shows the
-                // path in force; a geodetic route gives way to it.
-                let mut change = vec![(WAYPOINTS.to_string(), ParamValue::DoubleArray(flat))];
-                if !lock(core).config().waypoints_geo.is_empty() {
-                    change.push((WAYPOINTS_GEO.to_string(), ParamValue::DoubleArray(Vec::new())));
-                }
-                let result = node.set_params(&change).map(|()| msg.poses.len()).map_err(|e| e.to_string());
-                match &result {
-                    Ok(n) => node.log(LogLevel::Info, &format!("new path with {n} waypoints: the particle restarts at the first")),
-                    Err(e) => node.log(LogLevel::Warn, &format!("rejected path: {e}; keeping the old one")),
-                }
-                published("path_status", io.path_status.publish(path_status(&fqn, Some(&msg), &result)));
+                // path in force.
+                let state = match change.and_then(|c| c.map_or(Ok(None), |c| node.set_params(&c).map(Some).map_err(|e| e.to_string()))) {
+                    Ok(None) => continue,
+                    Ok(Some(())) => {
+                        node.log(LogLevel::Info, &format!("new path with {} waypoints: the particle restarts at the first", msg.poses.len()));
+                        convert::PathState::Accepted(msg.poses.len())
+                    }
+                    Err(e) => {
+                        node.log(LogLevel::Warn, &format!("rejected path: {e}; keeping the old one"));
+                        convert::PathState::Rejected(e.to_string())
+                    }
+                };
+                published("path_status", io.path_status.publish(convert::path_status(&fqn, Some(&msg), &state)));
                 continue;
             }
             _ = diag_timer.tick() => {
@@ -636,13 +600,37 @@ async fn guidance_loop(
         let Some((result, stamp)) = stepped else {
             continue;
         };
-        let (events, frame) = {
+        let (events, frame, estimate) = {
             let mut g = lock(core);
-            (g.take_events(), g.config().output_frame)
+            let now = now_s(node);
+            (
+                g.take_events(),
+                g.config().output_frame,
+                g.estimate_report(now),
+            )
         };
         match &result {
-            Ok(out) => io.publish(out, stamp, frame, &names),
+            Ok(out) => {
+                io.publish(out, stamp, frame, &names);
+                if let Some(e) = &estimate {
+                    published(
+                        "current/status",
+                        io.current_status
+                            .publish(convert::estimate_status(&fqn, e, frame)),
+                    );
+                }
+            }
             Err(n) => log::trace!("no step: {n:?}"),
+        }
+        if events.contains(&NodeEvent::RouteComplete) {
+            published(
+                "path_status",
+                io.path_status.publish(convert::path_status(
+                    &fqn,
+                    None,
+                    &convert::PathState::Complete,
+                )),
+            );
         }
         log_input(node, &mut limiter, wall_s(), &result, events);
     }
@@ -663,14 +651,14 @@ fn received<M>(
         Ok((m, info)) => {
             let now = now_s(node);
             let mut g = lock(core);
+            g.on_clock(node.use_sim_time(), node.clock().sim_updates(), wall_s);
             g.on_source(
                 input,
                 info.publisher_gid().to_bytes16(),
                 info.sequence_number(),
                 now,
-            );
-            g.on_clock(node.use_sim_time(), node.clock().sim_updates(), wall_s);
-            Some(m)
+            )
+            .then_some(m)
         }
         Err(e) => {
             lock(core).on_receive_error(input);

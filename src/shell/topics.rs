@@ -211,6 +211,14 @@ pub const CURRENT_VELOCITY: TopicSpec = topic(
     Latched,
     "Vc_hat (m/s) in output_frame (ned: x North; enu: x East), stamped",
 );
+/// `guidance/current/status`.
+pub const CURRENT_STATUS: TopicSpec = topic(
+    "guidance/current/status",
+    "diagnostic_msgs/msg/DiagnosticStatus",
+    Out,
+    Latched,
+    "the estimate's status (converging, converged, held, invalid), uncertainty and reason",
+);
 /// `guidance/tracking_error`.
 pub const TRACKING_ERROR: TopicSpec = topic(
     "guidance/tracking_error",
@@ -343,6 +351,7 @@ pub const GUIDANCE: &[TopicSpec] = &[
     CURRENT_SPEED,
     CURRENT_DIRECTION,
     CURRENT_VELOCITY,
+    CURRENT_STATUS,
     TRACKING_ERROR,
     DIAGNOSTICS,
     TRANSITION_EVENT,

@@ -189,6 +189,12 @@ pub fn guidance_exe() -> &'static str {
     env!("CARGO_BIN_EXE_guidance_node")
 }
 
+/// `msg_config/guidance_node.yaml`: the paper's Section VI path and law (a
+/// bare node has no path and steers nothing).
+pub fn paper_params() -> &'static str {
+    concat!(env!("CARGO_MANIFEST_DIR"), "/msg_config/guidance_node.yaml")
+}
+
 pub fn sim_exe() -> &'static str {
     env!("CARGO_BIN_EXE_vessel_sim_node")
 }

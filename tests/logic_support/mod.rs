@@ -38,9 +38,20 @@ pub fn feed(node: &mut GuidanceNode, t: f64, p: PointNed) -> Result<AnyOutput, N
     node.on_position(t, p, t)
 }
 
+/// The paper's configuration for an open-loop feed (a fixed heading and
+/// surge, not a vessel following the references): the follow check
+/// (docs/EQUATIONS.md 10.1) would hold the adaptation all along, so its
+/// tolerances are opened wide.
+pub fn open_loop_config() -> GuidanceConfig {
+    let mut c = GuidanceConfig::paper();
+    c.law.follow_surge_tol_m_s = 10.0;
+    c.law.follow_heading_tol_rad = std::f64::consts::PI;
+    c
+}
+
 /// A node that has run 10 s near the path, so its observers hold state.
 pub fn warmed_up() -> (GuidanceNode, f64) {
-    let mut node = GuidanceNode::new(GuidanceConfig::default()).unwrap();
+    let mut node = GuidanceNode::new(open_loop_config()).unwrap();
     let mut t = 0.0;
     for k in 0..200 {
         t = k as f64 * DT;

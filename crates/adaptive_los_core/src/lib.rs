@@ -51,8 +51,9 @@ pub use error::GuidanceError;
 pub use frames::{PointNed, VectorNed};
 pub use interface::{GuidanceLaw, GuidanceOutput, IdealSurgeLoop, Measurement};
 pub use laws::{
-    AdaptiveDetail, AdaptiveLos, AdaptiveLosParams, AdaptiveOutput, Alos, AlosParams,
-    FollowingParams, Ilos, IlosParams, Los, LosParams, ObserverState,
+    AdaptiveDetail, AdaptiveLos, AdaptiveLosParams, AdaptiveOutput, Alos, AlosParams, EndOfPath,
+    EstimateQuality, EstimateStatus, Following, FollowingParams, Ilos, IlosParams, Los, LosParams,
+    ObserverState,
 };
 pub use path::{PathErrors, WaypointPath};
 pub use registry::{AnyLaw, AnyOutput, LawDetail, LawKind, LawParams};

@@ -236,6 +236,9 @@ impl LawParams {
 }
 
 /// Any of the crate's laws, dispatched by `match`.
+// The paper's law is the large one and the one that runs: a node holds one
+// AnyLaw, so boxing it would save nothing and add a pointer chase per step.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum AnyLaw {
     /// Lekkas & Fossen (2014).
@@ -290,6 +293,15 @@ impl AnyLaw {
             AnyLaw::Los(_) => LawKind::Los,
             AnyLaw::Ilos(_) => LawKind::Ilos,
             AnyLaw::Alos(_) => LawKind::Alos,
+        }
+    }
+
+    /// Holds (or releases) the current estimate's adaptation from the
+    /// next step on (see [`AdaptiveLos::hold_adaptation`]); the laws
+    /// without a current estimate have nothing to hold.
+    pub fn hold_adaptation(&mut self, on: bool) {
+        if let AnyLaw::Adaptive(l) = self {
+            l.hold_adaptation(on);
         }
     }
 }

@@ -10,7 +10,7 @@
 //! stability limit of 2.78 on the real axis.
 
 use adaptive_los_core::{
-    AdaptiveLosParams, AnyLaw, GuidanceError, LawKind, LawParams, WaypointPath,
+    AdaptiveLosParams, AnyLaw, EndOfPath, GuidanceError, LawKind, LawParams, WaypointPath,
 };
 
 use std::fmt;
@@ -18,7 +18,7 @@ use std::str::FromStr;
 
 use crate::node::frames::{BodyFrame, WorldFrame};
 use crate::node::geodesy::{check_lat_lon, Datum};
-use crate::param::{render_params_file, ParamError, ParamSpec, ParamTable, Range, Slot};
+use crate::param::{render_params_file_of, ParamError, ParamSpec, ParamTable, Range, Slot};
 
 fn invalid(reason: String) -> ParamError {
     ParamError::Invalid(reason)
@@ -30,6 +30,8 @@ pub struct GuidanceConfig {
     /// Tuning of the law. `u_rd_min_m_s`/`u_rd_max_m_s` are always set here.
     pub law: AdaptiveLosParams,
     /// Waypoints as a flat `[n0, e0, n1, e1, ...]` list, metres NED.
+    /// Empty (the default) with `waypoints_geo` empty too: no mission, and
+    /// the node publishes no references until a path arrives.
     pub waypoints_ne: Vec<f64>,
     /// Inputs older than this stop the references, s. A position stamp
     /// that goes back by more than this means the source restarted.
@@ -115,16 +117,19 @@ impl FromStr for PoseInput {
 }
 
 impl Default for GuidanceConfig {
-    /// The paper's Section VI, with a vessel speed range of [0, 20] m/s that
-    /// is never active there.
+    /// The paper's Section VI gains, with a vessel speed range of [0, 20]
+    /// m/s that is never active there; no path (the node waits for one)
+    /// and a route that stops at its last waypoint. [`GuidanceConfig::paper`]
+    /// is the paper's scenario whole.
     fn default() -> Self {
         Self {
             law: AdaptiveLosParams {
                 u_rd_min_m_s: Some(0.0),
                 u_rd_max_m_s: Some(20.0),
+                end_of_path: EndOfPath::Stop,
                 ..AdaptiveLosParams::default()
             },
-            waypoints_ne: vec![0.0, 0.0, 60.0, 200.0],
+            waypoints_ne: Vec::new(),
             input_timeout_s: 1.0,
             max_position_m: 1e6,
             max_waypoints: DEFAULT_MAX_WAYPOINTS,
@@ -211,7 +216,28 @@ static SPECS: &[ParamSpec<GuidanceConfig>] = &[
     Spec::double("s_max", "", "Bound on |s| = |theta_y_hat / Ur| in eq. (26), so its root stays real.", Range::float(0.01, 0.999), |c| &mut c.law.s_max),
     Spec::double("epsilon_m_s", "m/s", "sigma of eq. (28), added to Ur below it so eq. (26) stays finite.", Range::float(1e-6, 1.0), |c| &mut c.law.epsilon_m_s),
     Spec::double("u_rd_min_m_s", "m/s", "Lower limit of the surge reference u_rd, eq. (37) (the vessel's speed range).", Range::float(0.0, 100.0), |c| c.law.u_rd_min_m_s.get_or_insert(0.0)),
-    Spec::double("u_rd_max_m_s", "m/s", "Upper limit of u_rd; while a limit binds, theta_x_hat is frozen (anti-windup).", Range::float(0.01, 100.0), |c| c.law.u_rd_max_m_s.get_or_insert(100.0)),
+    Spec::double("u_rd_max_m_s", "m/s", "Upper limit of u_rd (the hull's top speed through the water); while a limit binds, the particle waits for the vessel.", Range::float(0.01, 100.0), |c| c.law.u_rd_max_m_s.get_or_insert(100.0)),
+    Spec {
+        name: "end_of_path",
+        unit: "",
+        description: "Past the last waypoint: stop (the particle stops there; once the vessel has passed it, surge_ref is 0 and the route is complete) or continue (the paper's: on along the last segment).",
+        range: Range::None,
+        read_only: false,
+        section: None,
+        slot: Slot::Choice {
+            choices: &EndOfPath::NAMES,
+            get: |c| c.law.end_of_path.name().to_string(),
+            set: |c, s| {
+                c.law.end_of_path = EndOfPath::from_name(s)
+                    .ok_or_else(|| invalid(format!("end_of_path {s:?} is neither stop nor continue")))?;
+                Ok(())
+            },
+        },
+    },
+    Spec::double("follow_window_s", "s", "Time constant of the follow check (is the vessel making u_rd and psi_d?) and of the estimate's uncertainty envelope.", Range::float(0.1, 600.0), |c| &mut c.law.follow_window_s).first_of("Following and the estimate's status (docs/EQUATIONS.md, 10.1)"),
+    Spec::double("follow_surge_tol_m_s", "m/s", "ur this far below u_rd holds theta_x_hat; lasting over follow_window_s, the hull is slow and the particle waits for it.", Range::float(0.01, 10.0), |c| &mut c.law.follow_surge_tol_m_s),
+    Spec::double("follow_heading_tol_rad", "rad", "A heading this far off psi_d holds theta_y_hat.", Range::float(0.01, 3.2), |c| &mut c.law.follow_heading_tol_rad),
+    Spec::double("converged_tol_m_s", "m/s", "The current estimate is converged once its uncertainty stays below this.", Range::float(1e-6, 10.0), |c| &mut c.law.converged_tol_m_s),
     Spec::double("max_relative_speed_m_s", "m/s", "Faster ur or vr readings are dropped as sensor faults.", Range::float(0.1, 100.0), |c| &mut c.law.max_relative_speed_m_s).first_of("Input checks and timing"),
     Spec::double("max_position_m", "m", "Positions (and waypoints) farther than this from the NED origin are faults.", Range::float(1.0, 1e8), |c| &mut c.max_position_m),
     Spec::integer("max_waypoints", "Most waypoints of a path (waypoints and waypoints_geo together, or a nav_msgs/Path); a longer one is refused whole. At most 3500: a parameter reply above about 64 kB is never delivered.", Range::integer(2, MAX_WAYPOINTS_LIMIT), |c| &mut c.max_waypoints),
@@ -295,8 +321,9 @@ static SPECS: &[ParamSpec<GuidanceConfig>] = &[
 
 /// The comment at the head of `msg_config/guidance_node.yaml`.
 const PARAMS_FILE_HEADER: &str = "\
-Parameters of guidance_node (node `los_guidance`): the paper's Section VI
-values. They equal the built-in defaults, so a bare start behaves the same.
+Parameters of guidance_node (node `los_guidance`): the paper's Section VI,
+its path and end_of_path: continue. The built-in defaults differ in these
+two only: a bare node has no path (it waits for one) and stops at the end.
 Units in brackets and in the names; frames: local NED (x North, y East).
 Generated from the node's parameter table (`adaptive_los params-file guidance`);
 `guidance_node --help` and `describe_parameters` say the same.
@@ -306,21 +333,42 @@ Generated from the node's parameter table (`adaptive_los params-file guidance`);
 ";
 
 impl GuidanceConfig {
-    /// The node's parameter file with every default (what
-    /// `msg_config/guidance_node.yaml` holds).
-    pub fn params_file() -> String {
-        render_params_file::<Self>(PARAMS_FILE_HEADER, "los_guidance")
+    /// The paper's Section VI whole: the defaults with its path and its
+    /// particle that goes on past the last waypoint.
+    pub fn paper() -> Self {
+        let mut c = Self {
+            waypoints_ne: vec![0.0, 0.0, 60.0, 200.0],
+            ..Self::default()
+        };
+        c.law.end_of_path = EndOfPath::Continue;
+        c
     }
 
-    /// The law this configuration asks for, on its path, with zero state.
+    /// The node's parameter file of the paper's scenario (what
+    /// `msg_config/guidance_node.yaml` holds).
+    pub fn params_file() -> String {
+        render_params_file_of(PARAMS_FILE_HEADER, "los_guidance", &Self::paper())
+    }
+
+    /// A path is given (`waypoints` or `waypoints_geo`).
+    pub fn has_path(&self) -> bool {
+        !(self.waypoints_ne.is_empty() && self.waypoints_geo.is_empty())
+    }
+
+    /// The law this configuration asks for, on its path, with zero state;
+    /// `None` without a path.
     ///
     /// # Errors
     /// Invalid parameters or path.
-    pub fn build_law(&self) -> Result<AnyLaw, GuidanceError> {
+    pub fn build_law(&self) -> Result<Option<AnyLaw>, GuidanceError> {
+        if !self.has_path() {
+            return Ok(None);
+        }
         AnyLaw::new(
             LawParams::matching(self.law_kind, &self.law),
             WaypointPath::from_flat(&self.path_ne()?)?,
         )
+        .map(Some)
     }
 
     /// The local NED origin: the datum parameters if either is non-zero,
@@ -386,7 +434,9 @@ impl ParamTable for GuidanceConfig {
             )));
         }
         let path_ne = self.path_ne()?;
-        WaypointPath::from_flat(&path_ne)?;
+        if self.has_path() {
+            WaypointPath::from_flat(&path_ne)?;
+        }
         if self.pose_input == PoseInput::NavSatFix && self.datum().is_none() {
             return Err(invalid(
                 "pose_input navsatfix needs a datum: set datum_latitude_deg and datum_longitude_deg (or give waypoints_geo)".to_string(),

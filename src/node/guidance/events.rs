@@ -1,6 +1,8 @@
 //! What the guidance node tells its event loop besides references: why a
 //! message produced none, and what it did on its own.
 
+use adaptive_los_core::EstimateStatus;
+
 use super::inputs::{Dropped, Input};
 use super::Activation;
 
@@ -32,6 +34,8 @@ pub enum NoStep {
     /// The node is not active (lifecycle): inputs are checked and kept,
     /// no references are produced.
     Inactive(Activation),
+    /// No path has been given: no mission, no references.
+    NoPath,
 }
 
 /// Something the node did on its own that a human should hear about (the
@@ -70,6 +74,33 @@ pub enum NodeEvent {
         /// Its segment (0 is the first).
         segment: usize,
     },
+    /// `virtual_speed_m_s` is above `u_rd_max_m_s`: the hull cannot keep
+    /// up with the particle, which will wait for it.
+    ParticleFasterThanHull {
+        /// Ut, m/s.
+        virtual_speed_m_s: f64,
+        /// The hull's top speed as configured, m/s.
+        u_rd_max_m_s: f64,
+    },
+    /// The vessel has made less than u_rd for `follow_window_s`: the
+    /// particle now moves at the speed the hull makes.
+    HullSlow {
+        /// u_rd asked, m/s.
+        asked_m_s: f64,
+        /// ur measured, m/s.
+        makes_m_s: f64,
+        /// The particle's speed now, m/s.
+        particle_m_s: f64,
+    },
+    /// `end_of_path: stop` and the vessel passed the last waypoint.
+    RouteComplete,
+    /// The current estimate became converged, held or invalid.
+    Estimate {
+        /// Its status now.
+        status: EstimateStatus,
+        /// Its uncertainty, m/s.
+        uncertainty_m_s: f64,
+    },
 }
 
 impl std::fmt::Display for NodeEvent {
@@ -90,7 +121,34 @@ impl std::fmt::Display for NodeEvent {
             ),
             NodeEvent::SeveralSources { input, writers } => write!(
                 f,
-                "{writers} publishers on {input}: two sources (two sims, a stale navigation stack still running, a bag beside the live feed?); guidance follows every sample, whoever sent it"
+                "{writers} publishers on {input}: two sources (two sims, a stale navigation stack still running, a bag beside the live feed?); guidance follows the one in use and drops the other's samples, and the current estimate is held while both speak"
+            ),
+            NodeEvent::ParticleFasterThanHull {
+                virtual_speed_m_s,
+                u_rd_max_m_s,
+            } => write!(
+                f,
+                "virtual_speed_m_s = {virtual_speed_m_s} m/s is above the hull's u_rd_max_m_s = {u_rd_max_m_s} m/s: the particle will wait for the vessel"
+            ),
+            NodeEvent::HullSlow {
+                asked_m_s,
+                makes_m_s,
+                particle_m_s,
+            } => write!(
+                f,
+                "the hull does not make the surge asked (u_rd {asked_m_s:.2} m/s, ur {makes_m_s:.2} m/s): the particle waits for it, now at {particle_m_s:.2} m/s"
+            ),
+            NodeEvent::RouteComplete => write!(
+                f,
+                "route complete: the vessel passed the last waypoint; surge_ref 0, current estimate held"
+            ),
+            NodeEvent::Estimate {
+                status,
+                uncertainty_m_s,
+            } => write!(
+                f,
+                "current estimate {}: uncertainty {uncertainty_m_s:.3} m/s",
+                status.name()
             ),
         }
     }

@@ -72,11 +72,21 @@ pub enum DropReason {
     /// An orientation that gives no heading (not a unit quaternion, the
     /// bow vertical, or an IMU saying it has no orientation estimate).
     NoOrientation,
+    /// A position processed more than `input_timeout_s` later than its
+    /// peers (a backlog after the node was stopped): answering it would
+    /// steer by where the vessel was.
+    Late,
+    /// A sample from a second writer of an input while the one in use is
+    /// still publishing (see `SourceWatch`).
+    OtherSource,
+    /// A surge sample a quarter off its neighbours that the next sample
+    /// did not confirm (see `SurgeGlitch`).
+    SurgeGlitch,
 }
 
 impl DropReason {
     /// Every reason, in diagnostics order.
-    pub const ALL: [DropReason; 7] = [
+    pub const ALL: [DropReason; 10] = [
         DropReason::NonFinite,
         DropReason::PositionOutOfRange,
         DropReason::SpeedOutOfRange,
@@ -84,6 +94,9 @@ impl DropReason {
         DropReason::StampJumpAhead,
         DropReason::NoFix,
         DropReason::NoOrientation,
+        DropReason::Late,
+        DropReason::OtherSource,
+        DropReason::SurgeGlitch,
     ];
 
     /// Snake-case name, as in the diagnostics key `dropped_<key>`.
@@ -96,6 +109,9 @@ impl DropReason {
             DropReason::StampJumpAhead => "stamp_jump_ahead",
             DropReason::NoFix => "no_fix",
             DropReason::NoOrientation => "no_orientation",
+            DropReason::Late => "late",
+            DropReason::OtherSource => "other_source",
+            DropReason::SurgeGlitch => "surge_glitch",
         }
     }
 

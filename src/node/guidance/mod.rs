@@ -5,10 +5,13 @@
 //! so tests drive it directly. Messages are converted to these inputs by
 //! the shell.
 
+pub mod admission;
 pub mod config;
 pub mod diagnostics;
+pub mod estimate;
 pub mod events;
 pub mod inputs;
+mod mission;
 pub mod nav;
 pub mod sources;
 mod water_check;
@@ -16,6 +19,7 @@ mod water_check;
 pub use config::{GuidanceConfig, PoseInput, AUTOSTART, LAW, WAYPOINTS, WAYPOINTS_GEO};
 pub use events::{NoStep, NodeEvent};
 pub use inputs::{DropReason, Dropped, Input, RelativeVelocity, FROZEN_POSITION_MIN_SPEED_M_S};
+pub use mission::{Activation, Mission};
 pub use nav::GeoFix;
 pub use water_check::{WaterCheck, WaterFinding};
 
@@ -25,44 +29,23 @@ use adaptive_los_core::{
 };
 
 use crate::param::{ParamError, ParamTable, ParamValue};
+use admission::{LateCheck, SurgeGlitch, SurgeVerdict};
 use diagnostics::Counters;
 use inputs::{Received, StampVerdict, Stamped, SuspectRun};
+use mission::particle_faster_than_hull;
 use sources::SourceWatch;
 
 /// Most events kept between two [`GuidanceNode::take_events`] calls.
 const MAX_EVENTS: usize = 16;
 
-/// Where the node is in its managed lifecycle (rcl's primary states; the
-/// shell runs the state machine and calls the transitions). Only an active
-/// node publishes references; every state keeps checking, counting and
-/// ageing the inputs, so diagnostics stay true and activation can steer at
-/// once.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Activation {
-    /// No law state: cleaned up, or never configured.
-    Unconfigured,
-    /// Configured, not steering: the law keeps what it learned.
-    Inactive,
-    /// Steering: one law step per position message.
-    Active,
-}
-
-impl Activation {
-    /// rcl's label of the state.
-    pub fn label(self) -> &'static str {
-        match self {
-            Activation::Unconfigured => "unconfigured",
-            Activation::Inactive => "inactive",
-            Activation::Active => "active",
-        }
-    }
-}
-
 /// The guidance node's state between messages.
 #[derive(Debug, Clone)]
 pub struct GuidanceNode {
     config: GuidanceConfig,
-    law: AnyLaw,
+    /// The law on the path in force; `None` while there is no path.
+    law: Option<AnyLaw>,
+    /// The latest `guidance/path` sample taken (stamp, NED waypoints).
+    last_path: Option<(f64, Vec<f64>)>,
     heading: Option<Received<f64>>,
     velocity: Option<Received<RelativeVelocity>>,
     /// Latest position that passed every check (arrival time for staleness).
@@ -103,6 +86,10 @@ pub struct GuidanceNode {
     /// the last step (s, > 0: older). Per [`Input`].
     input_stamps: [Option<f64>; Input::ALL.len()],
     stamp_lags_s: [Option<f64>; Input::ALL.len()],
+    /// Positions answered long after their stamp.
+    late: LateCheck,
+    /// Lone surge glitches.
+    surge: SurgeGlitch,
 }
 
 impl GuidanceNode {
@@ -126,9 +113,14 @@ impl GuidanceNode {
     pub fn unconfigured(config: GuidanceConfig) -> Result<Self, ParamError> {
         config.validate()?;
         let law = config.build_law()?;
+        let mut events = Vec::new();
+        if let Some(e) = particle_faster_than_hull(None, &config) {
+            events.push(e);
+        }
         Ok(Self {
             config,
             law,
+            last_path: None,
             heading: None,
             velocity: None,
             position: None,
@@ -140,7 +132,7 @@ impl GuidanceNode {
             resume: false,
             last: None,
             last_drop: None,
-            events: Vec::new(),
+            events,
             steps: 0,
             counters: Counters::default(),
             sources: SourceWatch::default(),
@@ -151,6 +143,8 @@ impl GuidanceNode {
             counters_at_last_report: Counters::default(),
             steps_at_last_report: (0, 0.0),
             water: WaterCheck::default(),
+            late: LateCheck::default(),
+            surge: SurgeGlitch::default(),
         })
     }
 
@@ -194,15 +188,33 @@ impl GuidanceNode {
     /// `sequence` number, at `now_s`: counts transport losses and notices a
     /// second source (an event, and a WARN on the diagnostics while it
     /// lasts).
-    pub fn on_source(&mut self, input: Input, publisher: [u8; 16], sequence: i64, now_s: f64) {
+    ///
+    /// Returns whether to use the sample: with two writers on a navigation
+    /// input, only the one in use steers ([`sources::SourceWatch`]); the
+    /// other's samples are dropped and counted.
+    pub fn on_source(
+        &mut self,
+        input: Input,
+        publisher: [u8; 16],
+        sequence: i64,
+        now_s: f64,
+    ) -> bool {
         let window = self.config.input_timeout_s;
-        if self
+        let v = self
             .sources
-            .on_sample(input, publisher, sequence, now_s, window)
-        {
+            .on_sample(input, publisher, sequence, now_s, window);
+        if v.second_appeared {
             let writers = self.sources.active(input, now_s, window);
             self.event(NodeEvent::SeveralSources { input, writers });
         }
+        if !v.use_it {
+            self.drop_input(Dropped {
+                input,
+                reason: DropReason::OtherSource,
+                detail: format!("a sample from a second publisher of {input}"),
+            });
+        }
+        v.use_it
     }
 
     /// The node clock's health, from the shell: `sim_time` (use_sim_time
@@ -243,7 +255,7 @@ impl GuidanceNode {
 
     /// The law as the parameters build it, with no state.
     fn forget(&mut self) {
-        self.law.reset();
+        self.reset_law();
         self.law_started = false;
         self.resume = false;
         self.last_step = None;
@@ -273,21 +285,22 @@ impl GuidanceNode {
         let new_path = next_path_ne != self.config.path_ne()?;
         let restart = next.law_kind != self.config.law_kind || new_path;
         // Build what can fail before anything changes.
-        let path = if new_path {
+        let path = if new_path && next.has_path() {
             Some(WaypointPath::from_flat(&next_path_ne)?)
         } else {
             None
         };
         match &mut self.law {
             // The paper's law takes new gains without losing its estimate.
-            AnyLaw::Adaptive(l) if next.law_kind == LawKind::Adaptive => {
+            Some(AnyLaw::Adaptive(l)) if next.law_kind == LawKind::Adaptive && next.has_path() => {
                 l.set_params(next.law)?;
                 if let Some(path) = path {
                     l.set_path(path);
                 }
             }
-            // The comparison laws are rebuilt (their states restart).
-            law if restart || next.law != self.config.law => {
+            // The comparison laws are rebuilt (their states restart), and
+            // a law comes and goes with the path.
+            law if restart || next.law != self.config.law || law.is_some() != next.has_path() => {
                 *law = next.build_law()?;
             }
             _ => {}
@@ -295,6 +308,10 @@ impl GuidanceNode {
         if restart {
             self.last_step = None;
             self.suspect = None;
+            self.last = None;
+        }
+        if let Some(e) = particle_faster_than_hull(Some(&self.config), &next) {
+            self.event(e);
         }
         self.config = next;
         Ok(())
@@ -303,16 +320,6 @@ impl GuidanceNode {
     /// The law in force.
     pub fn law_kind(&self) -> LawKind {
         self.config.law_kind
-    }
-
-    /// A new path from `nav_msgs/Path` (poses' x North, y East). Restarts
-    /// the particle at its first waypoint on the next step.
-    ///
-    /// # Errors
-    /// An invalid path; the old one is kept.
-    pub fn set_path(&mut self, waypoints_ned: &[PointNed]) -> Result<(), ParamError> {
-        let flat: Vec<f64> = waypoints_ned.iter().flat_map(|p| [p.x, p.y]).collect();
-        self.set_param(WAYPOINTS, &ParamValue::DoubleArray(flat))
     }
 
     /// A heading message, radians from North.
@@ -372,6 +379,18 @@ impl GuidanceNode {
     pub fn on_velocity(&mut self, v: RelativeVelocity, now_s: f64) -> Result<(), NoStep> {
         inputs::check_velocity(&v, self.config.law.max_relative_speed_m_s)
             .map_err(|d| self.drop_input(d))?;
+        let v = match self.surge.admit(v, self.velocity.map(|r| r.value)) {
+            SurgeVerdict::Use(v) => v,
+            SurgeVerdict::Hold => return Ok(()),
+            SurgeVerdict::UseAfterGlitch(v) => {
+                self.drop_input(Dropped {
+                    input: Input::RelativeVelocity,
+                    reason: DropReason::SurgeGlitch,
+                    detail: "a lone surge sample a quarter off its neighbours".to_string(),
+                });
+                v
+            }
+        };
         self.velocity = Some(Received {
             value: v,
             at_s: now_s,
@@ -403,33 +422,6 @@ impl GuidanceNode {
     /// Events since the previous call, oldest first (at most 16 are kept).
     pub fn take_events(&mut self) -> Vec<NodeEvent> {
         std::mem::take(&mut self.events)
-    }
-
-    fn fresh<T: Copy>(
-        &self,
-        input: Option<Received<T>>,
-        which: Input,
-        now_s: f64,
-    ) -> Result<T, NoStep> {
-        let r = input.ok_or(NoStep::Waiting(which))?;
-        let age_s = now_s - r.at_s;
-        // An input received "in the future" came before the node clock
-        // jumped back (sim time restarted): it proves nothing about now.
-        if age_s.abs() > self.config.input_timeout_s {
-            return Err(NoStep::Stale {
-                input: which,
-                age_s,
-            });
-        }
-        if let Some(Some(stalled_s)) = self.clock_stalled {
-            let wall_age_s = self.clock_seen.2 - r.wall_s;
-            if wall_age_s > self.config.input_timeout_s {
-                return Err(NoStep::ClockStalled {
-                    for_s: Some(stalled_s),
-                });
-            }
-        }
-        Ok(r.value)
     }
 
     /// A position message stamped `stamp_s`: one guidance step with the
@@ -484,6 +476,9 @@ impl GuidanceNode {
                 StampVerdict::FarAhead => Some(false),
                 StampVerdict::Drop(d) => return Err(self.drop_input(d)),
             };
+            if far_back.is_none() {
+                self.check_late(stamp_s, now_s)?;
+            }
             if let Some(back) = far_back {
                 let run = SuspectRun::extend(self.suspect, back, stamp_s, now_s);
                 if !run.confirmed() {
@@ -499,13 +494,17 @@ impl GuidanceNode {
                         to_s: stamp_s,
                     });
                     self.counters.restarts += 1;
-                    self.law.reset();
+                    self.reset_law();
+                    self.late.reset();
                     self.law_started = false;
                     self.last_step = None;
                     self.water.reset();
                 }
                 // Far ahead and confirmed: a gap, stepped over below.
             }
+        }
+        if self.last_step.is_none() {
+            self.check_late(stamp_s, now_s)?;
         }
         self.record_position(position_ned, now_s);
 
@@ -514,6 +513,11 @@ impl GuidanceNode {
         }
         let heading_rad = self.fresh(self.heading, Input::Heading, now_s)?;
         let v = self.fresh(self.velocity, Input::RelativeVelocity, now_s)?;
+        let mixed = self.sources.mixed(now_s, self.config.input_timeout_s);
+        let Some(law) = self.law.as_mut() else {
+            return Err(NoStep::NoPath);
+        };
+        law.hold_adaptation(mixed);
         let meas = Measurement {
             position_ned,
             heading_rad,
@@ -524,14 +528,14 @@ impl GuidanceNode {
         let gap_s = dt_s.filter(|dt| *dt > self.config.reset_after_s);
         let result = match (dt_s, gap_s) {
             // First step after an activation: wherever the vessel is now.
-            _ if self.resume => self.law.resume_at(&meas),
+            _ if self.resume => law.resume_at(&meas),
             // First step: the particle starts at the first waypoint; dt is
             // only validated.
-            (None, _) => self.law.step(&meas, self.config.law.max_step_s),
+            (None, _) => law.step(&meas, self.config.law.max_step_s),
             // Stale for a while (or positions lost): do not integrate the
             // observers blindly across the gap.
-            (_, Some(gap_s)) => self.law.step_after_gap(&meas, gap_s),
-            (Some(dt_s), None) => self.law.step(&meas, dt_s),
+            (_, Some(gap_s)) => law.step_after_gap(&meas, gap_s),
+            (Some(dt_s), None) => law.step(&meas, dt_s),
         };
         let out = match result {
             Ok(out) if self.resume => {
@@ -571,6 +575,7 @@ impl GuidanceNode {
         if !output_is_finite(&out) {
             return Err(self.internal(format!("non-finite output {out:?}")));
         }
+        self.note_changes(&out);
         self.last_step = Some(Stamped {
             stamp_s,
             at_s: now_s,
@@ -607,12 +612,18 @@ impl GuidanceNode {
     fn internal(&mut self, what: String) -> NoStep {
         self.counters.internal += 1;
         self.water.reset();
-        self.law.reset();
+        self.reset_law();
         self.law_started = false;
         self.last_step = None;
         self.suspect = None;
         self.event(NodeEvent::Internal(what.clone()));
         NoStep::Internal(what)
+    }
+
+    fn reset_law(&mut self) {
+        if let Some(law) = self.law.as_mut() {
+            law.reset();
+        }
     }
 
     /// The latest output, if any.

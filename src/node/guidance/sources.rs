@@ -21,17 +21,36 @@ struct Writer {
     last_seen_s: f64,
 }
 
-/// The writers and losses of every input.
+/// The writers and losses of every input, and the writer in use.
+///
+/// The rule with two writers on one input: the node keeps following the
+/// writer it used before the second appeared, and ignores the other until
+/// the one in use has been silent for the window (`input_timeout_s`).
+/// Neither can be told to be the real vessel, but the one in use steered
+/// the vessel so far and switching would jump the references; the estimate
+/// is held meanwhile (its inputs are in doubt). A path may come from
+/// anywhere (a planner, an operator): the rule is for the navigation
+/// inputs only.
 #[derive(Debug, Clone, Default)]
 pub struct SourceWatch {
     writers: [Vec<Writer>; Input::ALL.len()],
     lost: [u64; Input::ALL.len()],
+    in_use: [Option<[u8; 16]>; Input::ALL.len()],
+}
+
+/// What a sample's writer means.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SourceVerdict {
+    /// This sample makes the writers within the window more than one (the
+    /// moment to warn).
+    pub second_appeared: bool,
+    /// The sample is from the writer in use (or the input takes any).
+    pub use_it: bool,
 }
 
 impl SourceWatch {
     /// One sample of `input` from writer `gid` with `sequence`, at
-    /// `now_s`. Returns true when this makes the input's writers within
-    /// `window_s` more than one (the moment to warn).
+    /// `now_s`: counted, and judged by the rule above.
     pub fn on_sample(
         &mut self,
         input: Input,
@@ -39,9 +58,18 @@ impl SourceWatch {
         sequence: i64,
         now_s: f64,
         window_s: f64,
-    ) -> bool {
+    ) -> SourceVerdict {
         let i = input.index();
         let before = self.active(input, now_s, window_s);
+        let in_use_alive = self.in_use[i].is_some_and(|g| {
+            self.writers[i]
+                .iter()
+                .any(|w| w.gid == g && (now_s - w.last_seen_s).abs() <= window_s)
+        });
+        let use_it = input == Input::Path || self.in_use[i] == Some(gid) || !in_use_alive;
+        if use_it {
+            self.in_use[i] = Some(gid);
+        }
         let writers = &mut self.writers[i];
         match writers.iter_mut().find(|w| w.gid == gid) {
             Some(w) => {
@@ -69,7 +97,18 @@ impl SourceWatch {
                 });
             }
         }
-        before <= 1 && self.active(input, now_s, window_s) > 1
+        SourceVerdict {
+            second_appeared: before <= 1 && self.active(input, now_s, window_s) > 1,
+            use_it,
+        }
+    }
+
+    /// More than one writer of a navigation input within `window_s`.
+    pub fn mixed(&self, now_s: f64, window_s: f64) -> bool {
+        Input::ALL
+            .into_iter()
+            .filter(|i| *i != Input::Path)
+            .any(|i| self.active(i, now_s, window_s) > 1)
     }
 
     /// Writers of `input` heard within `window_s` before `now_s`.
@@ -96,15 +135,36 @@ mod tests {
     #[test]
     fn a_second_writer_is_reported_once_and_ages_out() {
         let mut s = SourceWatch::default();
+        let seen = |second_appeared, use_it| SourceVerdict {
+            second_appeared,
+            use_it,
+        };
         for k in 1..=20 {
-            assert!(!s.on_sample(Input::Position, A, k, 0.05 * k as f64, 2.0));
+            let v = s.on_sample(Input::Position, A, k, 0.05 * k as f64, 2.0);
+            assert_eq!(v, seen(false, true));
         }
-        assert!(s.on_sample(Input::Position, B, 1, 1.05, 2.0));
-        assert!(!s.on_sample(Input::Position, B, 2, 1.1, 2.0));
+        // B is ignored while A, in use, still speaks.
+        assert_eq!(
+            s.on_sample(Input::Position, B, 1, 1.05, 2.0),
+            seen(true, false)
+        );
+        assert_eq!(
+            s.on_sample(Input::Position, B, 2, 1.1, 2.0),
+            seen(false, false)
+        );
+        assert_eq!(
+            s.on_sample(Input::Position, A, 21, 1.1, 2.0),
+            seen(false, true)
+        );
         assert_eq!(s.active(Input::Position, 1.1, 2.0), 2);
-        // A stops; 2 s later only B is heard.
-        assert!(!s.on_sample(Input::Position, B, 3, 3.2, 2.0));
+        assert!(s.mixed(1.1, 2.0));
+        // A stops; 2 s later only B is heard, and B is followed.
+        assert_eq!(
+            s.on_sample(Input::Position, B, 3, 3.2, 2.0),
+            seen(false, true)
+        );
         assert_eq!(s.active(Input::Position, 3.2, 2.0), 1);
+        assert!(!s.mixed(3.2, 2.0));
         assert_eq!(s.active(Input::Heading, 3.2, 2.0), 0);
     }
 

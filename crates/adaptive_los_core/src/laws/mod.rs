@@ -15,7 +15,10 @@ pub mod following;
 pub mod ilos;
 pub mod los;
 
-pub use adaptive::{AdaptiveDetail, AdaptiveLos, AdaptiveLosParams, AdaptiveOutput, ObserverState};
+pub use adaptive::{
+    AdaptiveDetail, AdaptiveLos, AdaptiveLosParams, AdaptiveOutput, EndOfPath, EstimateQuality,
+    EstimateStatus, Following, ObserverState,
+};
 pub use alos::{Alos, AlosDetail, AlosParams};
 pub use following::{FollowingParams, HeadingLaw, PathFollowing};
 pub use ilos::{Ilos, IlosDetail, IlosParams};

@@ -11,6 +11,7 @@ pub mod observer;
 pub mod params;
 pub mod references;
 pub mod state;
+pub mod trust;
 
 use crate::angle::wrap_to_pi;
 use crate::current::CurrentEstimate;
@@ -24,10 +25,12 @@ use crate::path::{PathErrors, WaypointPath};
 pub use params::{along_track_is_hurwitz, AdaptiveLosParams};
 pub use references::ZETA_T_MAX_RAD;
 pub use state::ObserverState;
+pub use trust::{EndOfPath, EstimateQuality, EstimateStatus, Following};
 
-use observer::rate_floor_per_s;
+use observer::{rate_floor_per_s, Hold};
 use references::{surge_reference, zeta_t_parts};
 use state::Drive;
+use trust::{particle_speed_m_s, FollowCheck};
 
 /// What the paper's law adds to every output: its observers, the terms of
 /// eqs. (26) and (37), its current estimate and two flags.
@@ -47,6 +50,18 @@ pub struct AdaptiveDetail {
     /// |theta_y_hat| >= Ur: the paper's assumption |theta_y| < Ur is
     /// violated and the cross-track current cannot be cancelled.
     pub current_exceeds_speed: bool,
+    /// How the vessel followed the previous references (section 10.1).
+    pub following: Following,
+    /// Speed of the virtual particle over the next interval, m/s: Ut
+    /// unless u_rd is limited or the hull is slow (the particle waits).
+    pub particle_speed_m_s: f64,
+    /// How far the particle has waited for the vessel, m.
+    pub particle_lag_m: f64,
+    /// `end_of_path: stop` and the vessel has passed the last waypoint:
+    /// u_rd = 0, psi_d along the last segment, the estimate held.
+    pub route_complete: bool,
+    /// The current estimate's status and uncertainty.
+    pub estimate: EstimateQuality,
 }
 
 /// One step of the paper's law.
@@ -61,7 +76,20 @@ struct LawState {
     segment: usize,
     /// Drive of the previous step; `None` before the first step.
     prev_drive: Option<Drive>,
-    u_rd_limited: bool,
+    /// Arc length the particle has waited for the vessel, m: it is at
+    /// Ut t - lag (0, and the paper's particle, while nothing saturates).
+    lag_m: f64,
+    /// Ut minus the particle's speed over the next interval, m/s.
+    wait_m_s: f64,
+    /// theta_x_hat is held over the next interval: the particle cannot
+    /// restore (38) (it would have to run backwards, or it is parked).
+    hold_theta_x: bool,
+    follow: FollowCheck,
+    route_complete: bool,
+    /// Envelope of the uncertainty figure, m/s.
+    spread_m_s: f64,
+    /// Seconds of adaptation, s.
+    learned_s: f64,
 }
 
 impl LawState {
@@ -71,7 +99,13 @@ impl LawState {
             time_s: 0.0,
             segment: 0,
             prev_drive: None,
-            u_rd_limited: false,
+            lag_m: 0.0,
+            wait_m_s: 0.0,
+            hold_theta_x: false,
+            follow: FollowCheck::default(),
+            route_complete: false,
+            spread_m_s: 0.0,
+            learned_s: 0.0,
         }
     }
 }
@@ -84,8 +118,13 @@ struct Pending {
     /// Drive at the start of the interval; `None`: hold the new one (first
     /// step, or a segment switch).
     prev: Option<Drive>,
-    /// Integrate the observers over `dt_s` (not on a first step or a gap).
+    /// Integrate the observers over `dt_s` (not on a first step, a gap or
+    /// a completed route).
     integrate: bool,
+    /// Adaptation held over the interval.
+    hold: Hold,
+    /// The particle sits at the last waypoint (`end_of_path: stop`).
+    parked: bool,
     dt_s: f64,
     errors: PathErrors,
     particle_ned: PointNed,
@@ -99,6 +138,11 @@ struct Advanced {
     drive: Drive,
     errors: PathErrors,
     particle_ned: PointNed,
+    /// What was integrated: the interval (0 if nothing) and the holds.
+    learned_over_s: f64,
+    hold: Hold,
+    parked: bool,
+    dt_s: f64,
 }
 
 /// The adaptive LOS law of Lekkas & Fossen (2014) on a waypoint path.
@@ -109,6 +153,8 @@ pub struct AdaptiveLos {
     rate_floor_per_s: f64,
     path: WaypointPath,
     state: LawState,
+    /// The caller holds adaptation (its inputs are in doubt).
+    held_by_caller: bool,
 }
 
 impl AdaptiveLos {
@@ -124,7 +170,16 @@ impl AdaptiveLos {
             rate_floor_per_s: rate_floor_per_s(&params),
             path,
             state: LawState::initial(ObserverState::default()),
+            held_by_caller: false,
         })
+    }
+
+    /// Holds theta_x_hat and theta_y_hat from the next step on, while `on`
+    /// (the caller doubts its inputs: two sources on one topic, say); the
+    /// references are computed as usual and the estimate reads
+    /// [`EstimateStatus::Held`].
+    pub fn hold_adaptation(&mut self, on: bool) {
+        self.held_by_caller = on;
     }
 
     /// The parameters in force.
@@ -246,16 +301,17 @@ impl AdaptiveLos {
         let (tx, ty) = self.re_express(&current, segment);
         let before = self.state;
         self.state = LawState {
-            observer: ObserverState {
+            time_s: s_m / self.params.virtual_speed_m_s,
+            segment,
+            // What was learned is kept, and how sure it is.
+            spread_m_s: before.spread_m_s,
+            learned_s: before.learned_s,
+            ..LawState::initial(ObserverState {
                 xe_hat_m: errors.xe_m,
                 ye_hat_m: errors.ye_m,
                 theta_x_hat_m_s: tx,
                 theta_y_hat_m_s: ty,
-            },
-            time_s: s_m / self.params.virtual_speed_m_s,
-            segment,
-            prev_drive: None,
-            u_rd_limited: false,
+            })
         };
         // A first step from there: dt is only validated.
         self.step(meas, self.params.max_step_s)
@@ -284,6 +340,8 @@ impl AdaptiveLos {
             },
             dt_s,
             false,
+            // The ideal vessel follows by construction.
+            false,
         )?;
         let max_speed_m_s = self.params.max_relative_speed_m_s;
         let (_, advanced) = surge.solve(|ur_m_s| {
@@ -307,22 +365,79 @@ impl AdaptiveLos {
         dt_s: f64,
         gap: bool,
     ) -> Result<(LawState, AdaptiveOutput), GuidanceError> {
-        let pending = self.prepare(meas, dt_s, gap)?;
+        let pending = self.prepare(meas, dt_s, gap, true)?;
         Ok(self.finish(&self.complete(&pending, meas.ur_m_s, meas.vr_m_s)))
     }
 
     /// The references at the end of a step, and the state to keep.
     fn finish(&self, a: &Advanced) -> (LawState, AdaptiveOutput) {
-        let out = self.evaluate(&a.state, &a.drive, &a.errors, a.particle_ned);
+        let (out, particle_speed_m_s, holds_38) =
+            self.evaluate(&a.state, &a.drive, &a.errors, a.particle_ned);
         let mut st = a.state;
         st.prev_drive = Some(a.drive);
-        st.u_rd_limited = out.detail.u_rd_limited;
+        st.wait_m_s = self.params.virtual_speed_m_s - particle_speed_m_s;
+        st.hold_theta_x = !holds_38 || a.parked;
+        st.follow.prev_refs = Some((out.psi_d_rad, out.u_rd_m_s));
+        st.learned_s += a.learned_over_s;
+        st.spread_m_s = self.spread_m_s(&st, &a.drive, a.dt_s);
+        let mut out = out;
+        out.detail.estimate = EstimateQuality {
+            status: self.status(&st, &out.detail, a.hold, a.parked),
+            uncertainty_m_s: st.spread_m_s,
+            learned_s: st.learned_s,
+        };
         (st, out)
     }
 
+    /// The uncertainty figure of section 10.1 after this step: on the slow
+    /// manifold of (41), theta_x - theta_x_hat = (kx + k3 + lambda_slow)
+    /// (xe - xe_hat), at most (kx + k3) (xe - xe_hat); likewise across,
+    /// from (16)-(17), with the rate k1 + Ur / sqrt(Delta^2 + e^2). Their
+    /// norm, as an envelope that decays over `follow_window_s`, so that a
+    /// zero crossing of an oscillating innovation does not read as
+    /// certainty.
+    fn spread_m_s(&self, st: &LawState, d: &Drive, dt_s: f64) -> f64 {
+        let p = &self.params;
+        let o = &st.observer;
+        let alpha_y = references::alpha_y_m(p, o.theta_y_hat_m_s, d.relative_speed_m_s());
+        let rate_y = p.k1 + d.relative_speed_m_s() / p.lookahead_m.hypot(d.ye_m + alpha_y);
+        let now = ((p.kx + p.k3) * (d.xe_m - o.xe_hat_m)).hypot(rate_y * (d.ye_m - o.ye_hat_m));
+        now.max(st.spread_m_s * (-dt_s / p.follow_window_s).exp())
+    }
+
+    /// The estimate's status after a step (section 10.1).
+    fn status(
+        &self,
+        st: &LawState,
+        d: &AdaptiveDetail,
+        hold: Hold,
+        parked: bool,
+    ) -> EstimateStatus {
+        let p = &self.params;
+        let on_bound = d.observer.theta_y_hat_m_s.abs() >= p.theta_y_bound_m_s * (1.0 - 1e-9);
+        // A stopped vessel (route complete) has Ur = 0 by design.
+        let too_fast = d.current_exceeds_speed && !st.route_complete;
+        if on_bound || too_fast || !st.spread_m_s.is_finite() {
+            EstimateStatus::Invalid
+        } else if hold.any() || parked || st.route_complete {
+            EstimateStatus::Held
+        } else if st.spread_m_s < p.converged_tol_m_s && st.learned_s >= p.follow_window_s {
+            EstimateStatus::Converged
+        } else {
+            EstimateStatus::Converging
+        }
+    }
+
     /// The part of a step that does not depend on the relative velocity:
-    /// validation, particle, errors, segment switch, gap handling.
-    fn prepare(&self, meas: &Measurement, dt_s: f64, gap: bool) -> Result<Pending, GuidanceError> {
+    /// validation, particle, errors, segment switch, gap handling, and
+    /// (`follow`) the follow check of section 10.1.
+    fn prepare(
+        &self,
+        meas: &Measurement,
+        dt_s: f64,
+        gap: bool,
+        follow: bool,
+    ) -> Result<Pending, GuidanceError> {
         meas.validate(self.params.max_relative_speed_m_s)?;
         let max_s = if gap {
             f64::INFINITY
@@ -335,8 +450,15 @@ impl AdaptiveLos {
         let started = st.prev_drive.is_some();
         if started {
             st.time_s += dt_s;
+            // 0 while the particle runs at Ut: the paper's particle exactly.
+            st.lag_m += st.wait_m_s * dt_s;
         }
-        let s_m = p.virtual_speed_m_s * st.time_s;
+        let mut s_m = p.virtual_speed_m_s * st.time_s - st.lag_m;
+        let end_m = self.path.length_m();
+        let parked = p.end_of_path == EndOfPath::Stop && s_m >= end_m;
+        if parked {
+            s_m = end_m;
+        }
         let segment = self.path.segment_at(s_m, st.segment);
         let particle_ned = self.path.point_at(s_m, segment);
         let errors = self
@@ -368,10 +490,27 @@ impl AdaptiveLos {
             st.observer.xe_hat_m = errors.xe_m;
             st.observer.ye_hat_m = errors.ye_m;
         }
+        // The vessel has passed the parked particle: the route is done.
+        st.route_complete |= parked && errors.xe_m >= 0.0;
+        st.follow.now = if started && !gap && follow {
+            st.follow
+                .update(&p.follow_tolerances(), meas.ur_m_s, meas.heading_rad, dt_s)
+        } else {
+            Following::default()
+        };
+        let f = st.follow.now;
+        let hold = Hold {
+            // A slow hull is handled by the particle (finish), a shortfall
+            // not yet confirmed is not.
+            theta_x: st.hold_theta_x || (f.surge_short && !f.hull_slow) || self.held_by_caller,
+            theta_y: f.heading_off || self.held_by_caller,
+        };
         Ok(Pending {
             state: st,
             prev,
-            integrate: started && !gap,
+            integrate: started && !gap && !st.route_complete,
+            hold,
+            parked,
             dt_s,
             errors,
             particle_ned,
@@ -397,14 +536,19 @@ impl AdaptiveLos {
                 &prev,
                 &drive,
                 pending.dt_s,
-                st.u_rd_limited,
+                pending.hold,
             );
         }
+        let learning = pending.integrate && !pending.hold.any() && !pending.parked;
         Advanced {
             state: st,
             drive,
             errors: pending.errors,
             particle_ned: pending.particle_ned,
+            learned_over_s: if learning { pending.dt_s } else { 0.0 },
+            hold: pending.hold,
+            parked: pending.parked,
+            dt_s: pending.dt_s,
         }
     }
 
@@ -424,24 +568,47 @@ impl AdaptiveLos {
         (tx, ty.clamp(-m, m))
     }
 
-    /// Eqs. (15), (26), (34)-(37), (44)-(45) at the current state and drive.
+    /// Eqs. (15), (26), (34)-(37), (44)-(45) at the current state and
+    /// drive; with the particle's speed over the next interval and whether
+    /// (38) holds at it (section 10.1). The estimate's quality is filled
+    /// in by `finish`.
     fn evaluate(
         &self,
         st: &LawState,
         d: &Drive,
         errors: &PathErrors,
         particle_ned: PointNed,
-    ) -> AdaptiveOutput {
+    ) -> (AdaptiveOutput, f64, bool) {
         let o = st.observer;
+        let p = &self.params;
         let gamma_p_rad = self.path.gamma_p_rad(st.segment);
-        let surge = surge_reference(&self.params, &o, d);
-        let (num, den) = zeta_t_parts(d, surge.e_m, &self.params);
+        let surge = surge_reference(p, &o, d);
+        let (num, den) = zeta_t_parts(d, surge.e_m, p);
         // eq. (15): psi_d = gamma_p - beta_r - atan(e / Delta) = gamma_p - zeta_t
         // (before the clamp of zeta_t, which only limits eq. (37)).
-        let psi_d_rad = wrap_to_pi(gamma_p_rad - num.atan2(den));
-        GuidanceOutput {
+        let mut psi_d_rad = wrap_to_pi(gamma_p_rad - num.atan2(den));
+        let mut u_rd_m_s = surge.u_rd_m_s;
+        // What the vessel is expected to make of u_rd: all of it, or, once
+        // the hull is known slow, what it measurably makes.
+        let following = st.follow.now;
+        let u_made_m_s = if following.hull_slow {
+            u_rd_m_s.min(d.ur_m_s)
+        } else {
+            u_rd_m_s
+        };
+        let (particle_speed_m_s, holds_38) = particle_speed_m_s(
+            p.virtual_speed_m_s,
+            surge.u_rd_raw_m_s,
+            u_made_m_s,
+            1.0 / surge.sec_zeta_t,
+        );
+        if st.route_complete {
+            psi_d_rad = gamma_p_rad;
+            u_rd_m_s = 0.0;
+        }
+        let out = GuidanceOutput {
             psi_d_rad,
-            u_rd_m_s: surge.u_rd_m_s,
+            u_rd_m_s,
             errors: *errors,
             gamma_p_rad,
             segment: st.segment,
@@ -459,8 +626,19 @@ impl AdaptiveLos {
                 ),
                 u_rd_limited: surge.limited,
                 current_exceeds_speed: o.theta_y_hat_m_s.abs() >= d.relative_speed_m_s(),
+                following,
+                particle_speed_m_s,
+                particle_lag_m: st.lag_m,
+                route_complete: st.route_complete,
+                // Filled in by `finish`.
+                estimate: EstimateQuality {
+                    status: EstimateStatus::Converging,
+                    uncertainty_m_s: 0.0,
+                    learned_s: 0.0,
+                },
             },
-        }
+        };
+        (out, particle_speed_m_s, holds_38)
     }
 }
 

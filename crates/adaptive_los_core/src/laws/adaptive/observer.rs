@@ -9,14 +9,26 @@ use crate::math::{fast_hypot, project, rk4_with_input, substeps};
 
 pub(crate) use super::params::rate_floor_per_s;
 
-/// Right-hand sides of eqs. (17), (18), (39), (40). `freeze_theta_x`: u_rd
-/// is limited, eq. (38) does not hold, and theta_x_hat would wind up.
-fn rates(
-    p: &AdaptiveLosParams,
-    o: &ObserverState,
-    d: &Drive,
-    freeze_theta_x: bool,
-) -> ObserverState {
+/// Which adaptation laws are held over an interval (docs/EQUATIONS.md,
+/// section 10.1): a held estimate keeps its value instead of learning
+/// from a step its model does not describe.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub(crate) struct Hold {
+    /// (38) does not hold: theta_x_hat' = 0 (anti-windup).
+    pub theta_x: bool,
+    /// (16) does not hold (psi far from psi_d): theta_y_hat' = 0.
+    pub theta_y: bool,
+}
+
+impl Hold {
+    pub fn any(self) -> bool {
+        self.theta_x || self.theta_y
+    }
+}
+
+/// Right-hand sides of eqs. (17), (18), (39), (40), with the adaptation
+/// laws (18), (40) held as `hold` says.
+fn rates(p: &AdaptiveLosParams, o: &ObserverState, d: &Drive, hold: Hold) -> ObserverState {
     let ur_total = d.relative_speed_m_s();
     let alpha_y = alpha_y_m(p, o.theta_y_hat_m_s, ur_total);
     let e = d.ye_m + alpha_y;
@@ -28,12 +40,16 @@ fn rates(
         ye_hat_m: -ur_total * (o.ye_hat_m + alpha_y) / fast_hypot(p.lookahead_m, e)
             + o.theta_y_hat_m_s
             + p.k1 * ye_tilde,
-        // eq. (18), corrected sign.
-        theta_y_hat_m_s: project(o.theta_y_hat_m_s, p.k2 * ye_tilde, p.theta_y_bound_m_s),
+        // eq. (18), corrected sign; held while psi is far from psi_d.
+        theta_y_hat_m_s: if hold.theta_y {
+            0.0
+        } else {
+            project(o.theta_y_hat_m_s, p.k2 * ye_tilde, p.theta_y_bound_m_s)
+        },
         // eq. (39)
         xe_hat_m: -p.kx * o.xe_hat_m + o.theta_x_hat_m_s + alpha_x + p.k3 * xe_tilde,
-        // eq. (40); frozen while u_rd is limited.
-        theta_x_hat_m_s: if freeze_theta_x { 0.0 } else { p.k4 * xe_tilde },
+        // eq. (40); held while (38) does not hold.
+        theta_x_hat_m_s: if hold.theta_x { 0.0 } else { p.k4 * xe_tilde },
     }
 }
 
@@ -49,7 +65,7 @@ pub(crate) fn integrate(
     d0: &Drive,
     d1: &Drive,
     dt_s: f64,
-    freeze_theta_x: bool,
+    hold: Hold,
 ) -> ObserverState {
     let ur_max = d0.relative_speed_m_s().max(d1.relative_speed_m_s());
     let fastest = (p.k1 + ur_max / p.lookahead_m).max(rate_floor_per_s);
@@ -65,7 +81,7 @@ pub(crate) fn integrate(
             k => Drive::lerp(d0, d1, k as f64 / n as f64),
         },
         |a, b| Drive::lerp(a, b, 0.5),
-        |x, d| rates(p, &ObserverState::from_vector(x), d, freeze_theta_x).to_vector(),
+        |x, d| rates(p, &ObserverState::from_vector(x), d, hold).to_vector(),
         |mut x| {
             // The continuous projection can be overshot by a discrete step.
             x[3] = x[3].clamp(-m, m);

@@ -2,6 +2,7 @@
 
 use nalgebra::Matrix2;
 
+use super::trust::{EndOfPath, FollowTolerances};
 use crate::error::{check, GuidanceError};
 use crate::laws::following::FollowingParams;
 
@@ -48,6 +49,19 @@ pub struct AdaptiveLosParams {
     /// Longest time step accepted by one call, s. Longer gaps mean the inputs
     /// are stale and the caller must reset instead of integrating across them.
     pub max_step_s: f64,
+    /// What the particle does past the last waypoint (beyond the paper,
+    /// which goes on: [`EndOfPath::Continue`]).
+    pub end_of_path: EndOfPath,
+    /// Time constant of the follow check and of the uncertainty envelope,
+    /// s (docs/EQUATIONS.md, section 10.1).
+    pub follow_window_s: f64,
+    /// ur this far below u_rd holds theta_x_hat for the step; lasting over
+    /// `follow_window_s`, it makes the particle wait for the hull, m/s.
+    pub follow_surge_tol_m_s: f64,
+    /// A heading this far off psi_d holds theta_y_hat for the step, rad.
+    pub follow_heading_tol_rad: f64,
+    /// The current estimate is converged below this uncertainty, m/s.
+    pub converged_tol_m_s: f64,
 }
 
 impl Default for AdaptiveLosParams {
@@ -69,6 +83,11 @@ impl Default for AdaptiveLosParams {
             u_rd_max_m_s: None,
             max_relative_speed_m_s: f.max_relative_speed_m_s,
             max_step_s: f.max_step_s,
+            end_of_path: EndOfPath::Continue,
+            follow_window_s: 5.0,
+            follow_surge_tol_m_s: 0.3,
+            follow_heading_tol_rad: 20f64.to_radians(),
+            converged_tol_m_s: 0.05,
         }
     }
 }
@@ -83,6 +102,14 @@ impl AdaptiveLosParams {
             virtual_speed_m_s: self.virtual_speed_m_s,
             max_relative_speed_m_s: self.max_relative_speed_m_s,
             max_step_s: self.max_step_s,
+        }
+    }
+
+    pub(crate) fn follow_tolerances(&self) -> FollowTolerances {
+        FollowTolerances {
+            window_s: self.follow_window_s,
+            surge_m_s: self.follow_surge_tol_m_s,
+            heading_rad: self.follow_heading_tol_rad,
         }
     }
 
@@ -126,6 +153,14 @@ impl AdaptiveLosParams {
             self.epsilon_m_s > 0.0,
             "must be > 0",
         )?;
+        for (name, value) in [
+            ("follow_window_s", self.follow_window_s),
+            ("follow_surge_tol_m_s", self.follow_surge_tol_m_s),
+            ("follow_heading_tol_rad", self.follow_heading_tol_rad),
+            ("converged_tol_m_s", self.converged_tol_m_s),
+        ] {
+            check(name, value, value > 0.0, "must be > 0")?;
+        }
         if let Some(u) = self.u_rd_min_m_s {
             check("u_rd_min_m_s", u, u >= 0.0, "must be >= 0")?;
         }

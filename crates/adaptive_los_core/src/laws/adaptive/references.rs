@@ -39,6 +39,10 @@ pub(crate) struct SurgeReference {
     pub e_m: f64,
     /// u_rd after the optional limits, m/s.
     pub u_rd_m_s: f64,
+    /// u_rd of eq. (37) before the limits, m/s.
+    pub u_rd_raw_m_s: f64,
+    /// sqrt(1 + xi_t^2) = 1 / cos(zeta_t), of eq. (37) (zeta_t clamped).
+    pub sec_zeta_t: f64,
     /// The limits clipped it.
     pub limited: bool,
 }
@@ -60,8 +64,9 @@ pub(crate) fn surge_reference(
         XI_T_MAX.copysign(num.atan2(den))
     };
     // eq. (37), alpha_x = -theta_x_hat
-    let u_rd_raw = -d.vr_m_s * xi_t
-        + (1.0 + xi_t * xi_t).sqrt() * (p.virtual_speed_m_s - o.theta_x_hat_m_s - p.kx * d.xe_m);
+    let sec_zeta_t = (1.0 + xi_t * xi_t).sqrt();
+    let u_rd_raw =
+        -d.vr_m_s * xi_t + sec_zeta_t * (p.virtual_speed_m_s - o.theta_x_hat_m_s - p.kx * d.xe_m);
     let u_rd_m_s = u_rd_raw
         .max(p.u_rd_min_m_s.unwrap_or(f64::NEG_INFINITY))
         .min(p.u_rd_max_m_s.unwrap_or(f64::INFINITY));
@@ -69,6 +74,8 @@ pub(crate) fn surge_reference(
         alpha_y_m,
         e_m,
         u_rd_m_s,
+        u_rd_raw_m_s: u_rd_raw,
+        sec_zeta_t,
         limited: u_rd_m_s != u_rd_raw,
     }
 }
