@@ -380,6 +380,9 @@ fn simulate(args: &ScenarioArgs, law: Option<LawKind>, out: &std::path::Path) ->
     csv.finish()?;
     let summary = summary.finish().context("simulation produced no samples")?;
     write_summary(&out.join("summary.json"), &summary)?;
+    if let Some(f) = &summary.feasibility {
+        eprintln!("note: {}", f.note);
+    }
     let title = if scenario.name.is_empty() {
         "Paper-style figures (Lekkas & Fossen 2014, Figs. 2-7)".to_string()
     } else {

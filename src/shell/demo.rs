@@ -143,7 +143,7 @@ pub fn run_demo(opts: &DemoOptions) -> Result<DemoResult, NodeError> {
             .collect()
     };
     let scale = format!("time_scale:={:?}", opts.time_scale);
-    let mut guidance_args = ros(&["use_sim_time:=true"]);
+    let mut guidance_args = ros(&[]);
     let mut sim_args = ros(&[&scale]);
     let (name, params) = match opts.vessel {
         DemoVessel::Otter => ("guidance_otter.yaml", GUIDANCE_OTTER_YAML),
@@ -151,7 +151,10 @@ pub fn run_demo(opts: &DemoOptions) -> Result<DemoResult, NodeError> {
     };
     let file = opts.log_dir.join(name);
     std::fs::write(&file, params)?;
+    // The file first: a later `-p` overrides it (the file says
+    // use_sim_time: false).
     guidance_args.extend(["--params-file".to_string(), file.display().to_string()]);
+    guidance_args.extend(["-p".to_string(), "use_sim_time:=true".to_string()]);
     if opts.vessel == DemoVessel::Otter {
         let s = otter_scenario()?;
         let p = |name: &str, v: f64| ["-p".to_string(), format!("{name}:={v:?}")];

@@ -463,9 +463,12 @@ async fn guidance_loop(
     let wall_s = || started.elapsed().as_secs_f64();
     let mut limiter = RateLimiter::new(DROP_LOG_PERIOD_S);
     let mut names = FrameNames::default();
-    let start_status = match lock(core).mission() {
-        Mission::Waiting => convert::PathState::Waiting,
-        _ => convert::PathState::Accepted(lock(core).config().path_ne().map_or(0, |p| p.len() / 2)),
+    let start_status = {
+        let g = lock(core);
+        match g.mission() {
+            Mission::Waiting => convert::PathState::Waiting,
+            _ => convert::PathState::Accepted(g.config().path_ne().map_or(0, |p| p.len() / 2)),
+        }
     };
     published(
         "path_status",

@@ -13,8 +13,8 @@ pub use scenario::{
     OTTER_SCENARIO_YAML, SECTION_VI_YAML,
 };
 pub use summary::{
-    absolute_sideslip_rad, analytic_steady_state, ConvergenceTimes, FinalValues, SinceTime,
-    Summary, SummaryBuilder,
+    absolute_sideslip_rad, analytic_steady_state, ConvergenceTimes, Feasibility, FinalValues,
+    SinceTime, Summary, SummaryBuilder,
 };
 
 use adaptive_los_core::{GuidanceError, HullError};

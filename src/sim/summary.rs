@@ -4,7 +4,7 @@
 
 use adaptive_los_core::angle::wrap_to_pi;
 use adaptive_los_core::frames::VectorNed;
-use adaptive_los_core::{LawKind, VesselState};
+use adaptive_los_core::{AdaptiveDetail, EstimateStatus, LawKind, VesselState};
 use serde::{Deserialize, Serialize};
 
 use super::{CurrentSpec, Sample, Scenario};
@@ -58,6 +58,36 @@ pub struct Summary {
     pub convergence_time_s: ConvergenceTimes,
     /// The true current, for comparison.
     pub current_truth: CurrentSpec,
+    /// What the rules beyond the paper did (docs/EQUATIONS.md 10.1), and
+    /// what the estimate is worth; absent when no rule acted (the paper's
+    /// law ran as printed), so such a run's file is the paper's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub feasibility: Option<Feasibility>,
+}
+
+/// How far the vessel could do what the law asked, over a run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Feasibility {
+    /// The estimate's status at the end: converging, converged, held or
+    /// invalid.
+    pub estimate_status: String,
+    /// Its uncertainty at the end, m/s.
+    pub estimate_uncertainty_m_s: f64,
+    /// Time u_rd was clipped by its limits, s.
+    pub u_rd_limited_s: f64,
+    /// Time the hull was found slower than u_rd (the particle moved at
+    /// the hull's speed), s.
+    pub hull_slow_s: f64,
+    /// Time adaptation was held (the vessel did not follow), s.
+    pub held_s: f64,
+    /// How far the particle waited for the vessel, m.
+    pub particle_waited_m: f64,
+    /// The particle's slowest speed, m/s (Ut: it never waited).
+    pub particle_min_speed_m_s: f64,
+    /// When the route completed (`end_of_path: stop`), s.
+    pub route_complete_t_s: Option<f64>,
+    /// For a human: what happened and what it means.
+    pub note: String,
 }
 
 /// Absolute sideslip beta = course - heading (radians, wrapped).
@@ -90,6 +120,14 @@ pub struct SummaryBuilder {
     last: Option<Sample>,
     position: SinceTime,
     speed: SinceTime,
+    /// Seconds limited, hull slow, held; slowest particle; completion.
+    limited_s: f64,
+    hull_slow_s: f64,
+    held_s: f64,
+    min_particle_m_s: f64,
+    complete_t_s: Option<f64>,
+    dt_s: f64,
+    virtual_speed_m_s: f64,
 }
 
 impl SummaryBuilder {
@@ -102,6 +140,13 @@ impl SummaryBuilder {
             last: None,
             position: SinceTime::default(),
             speed: SinceTime::default(),
+            limited_s: 0.0,
+            hull_slow_s: 0.0,
+            held_s: 0.0,
+            min_particle_m_s: f64::INFINITY,
+            complete_t_s: None,
+            dt_s: scenario.dt_s,
+            virtual_speed_m_s: scenario.guidance.virtual_speed_m_s,
         }
     }
 
@@ -114,7 +159,67 @@ impl SummaryBuilder {
         if let Some(c) = s.out.current() {
             self.speed.update(s.t_s, (c.speed_m_s - uc).abs() < tol);
         }
+        if let Some(a) = s.out.adaptive() {
+            let dt = self.dt_s;
+            self.limited_s += if a.u_rd_limited { dt } else { 0.0 };
+            self.hull_slow_s += if a.following.hull_slow { dt } else { 0.0 };
+            let held = a.estimate.status == EstimateStatus::Held;
+            self.held_s += if held { dt } else { 0.0 };
+            self.min_particle_m_s = self.min_particle_m_s.min(a.particle_speed_m_s);
+            if a.route_complete && self.complete_t_s.is_none() {
+                self.complete_t_s = Some(s.t_s);
+            }
+        }
         self.last = Some(*s);
+    }
+
+    /// The feasibility block, when a rule acted.
+    fn feasibility(&self, a: &AdaptiveDetail) -> Option<Feasibility> {
+        let acted = self.limited_s > 0.0
+            || self.hull_slow_s > 0.0
+            || self.held_s > 0.0
+            || a.particle_lag_m != 0.0
+            || self.complete_t_s.is_some();
+        if !acted {
+            return None;
+        }
+        let q = a.estimate;
+        let mut note = Vec::new();
+        if self.hull_slow_s > 0.0 || a.particle_lag_m > 0.0 {
+            note.push(format!(
+                "the vessel could not make u_rd (slow hull {:.1} s, u_rd limited {:.1} s): the particle waited {:.1} m, at {:.2} m/s at its slowest against Ut = {} m/s",
+                self.hull_slow_s,
+                self.limited_s,
+                a.particle_lag_m,
+                self.min_particle_m_s,
+                self.virtual_speed_m_s
+            ));
+        }
+        if self.held_s > 0.0 {
+            note.push(format!(
+                "adaptation held {:.1} s (the vessel off its references)",
+                self.held_s
+            ));
+        }
+        if let Some(t) = self.complete_t_s {
+            note.push(format!("route complete at {t:.1} s"));
+        }
+        note.push(format!(
+            "the current estimate ends {} (uncertainty {:.2e} m/s)",
+            q.status.name(),
+            q.uncertainty_m_s
+        ));
+        Some(Feasibility {
+            estimate_status: q.status.name().to_string(),
+            estimate_uncertainty_m_s: q.uncertainty_m_s,
+            u_rd_limited_s: self.limited_s,
+            hull_slow_s: self.hull_slow_s,
+            held_s: self.held_s,
+            particle_waited_m: a.particle_lag_m,
+            particle_min_speed_m_s: self.min_particle_m_s,
+            route_complete_t_s: self.complete_t_s,
+            note: note.join("; "),
+        })
     }
 
     /// The summary, or `None` before the first sample.
@@ -143,6 +248,7 @@ impl SummaryBuilder {
                 current_speed_1pct: self.speed.0,
             },
             current_truth: self.current,
+            feasibility: adaptive.and_then(|a| self.feasibility(a)),
         })
     }
 }

@@ -7,53 +7,36 @@ use super::inputs::Received;
 use super::inputs::{DropReason, Dropped, Input, RelativeVelocity};
 use super::{GuidanceNode, NoStep};
 
-/// How fast the latency baseline forgets its minimum, s per s: a source
-/// whose clock drifts against the node's by less than 1 % is followed.
-const BASELINE_LEAK: f64 = 0.01;
+/// A source whose first position is stamped within this of the node
+/// clock is taken to stamp on the node clock (as ROS asks: the same wall
+/// clock, or the same `/clock`), s. Farther, it stamps in a time base of
+/// its own (a lockstep harness, a bag replayed without `--clock`), where a
+/// stamp says nothing about age.
+pub const SAME_CLOCK_S: f64 = 60.0;
 
-/// Is a position processed later than its peers? The latency of a
-/// position, node clock minus stamp, is its transport delay plus any
-/// offset between the two clocks (another epoch, a sim clock). The
-/// smallest latency seen is the baseline; a position more than
-/// `input_timeout_s` above it waited in a queue (the node was stopped, or
-/// starved) and gets no reference. A backlog drains in a burst; lateness
-/// that lasts longer than `input_timeout_s` of node time is a clock that
-/// changed, and becomes the new baseline.
+/// Is a position too old when it is processed? On the node clock, a
+/// position stamped more than `input_timeout_s` before now waited in a
+/// queue (the node was stopped or starved) and gets no reference: it
+/// says where the vessel was, not where it is. Judged only for a source
+/// that stamps on the node clock (see [`SAME_CLOCK_S`]); decided on its
+/// first position after a start or a source restart.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct LateCheck {
-    baseline_s: Option<f64>,
-    last_now_s: f64,
-    late_since_s: Option<f64>,
+    same_clock: Option<bool>,
 }
 
 impl LateCheck {
-    /// The position stamped `stamp_s`, processed at `now_s`: `Some`
-    /// (seconds late) when it must get no reference.
+    /// The position stamped `stamp_s`, processed at `now_s`: `Some(age)`
+    /// when it must get no reference.
     pub fn check(&mut self, stamp_s: f64, now_s: f64, timeout_s: f64) -> Option<f64> {
-        let latency_s = now_s - stamp_s;
-        let elapsed_s = (now_s - self.last_now_s).max(0.0);
-        self.last_now_s = now_s;
-        let baseline_s = self.baseline_s.map_or(latency_s, |b| {
-            (b + BASELINE_LEAK * elapsed_s).min(latency_s)
-        });
-        let late_s = latency_s - baseline_s;
-        if late_s <= timeout_s {
-            self.baseline_s = Some(baseline_s);
-            self.late_since_s = None;
-            return None;
-        }
-        let since_s = *self.late_since_s.get_or_insert(now_s);
-        if now_s - since_s > timeout_s {
-            // Not a backlog: the clocks moved apart for good.
-            self.baseline_s = Some(latency_s);
-            self.late_since_s = None;
-            return None;
-        }
-        self.baseline_s = Some(baseline_s);
-        Some(late_s)
+        let age_s = now_s - stamp_s;
+        let same = *self
+            .same_clock
+            .get_or_insert(age_s.abs() <= SAME_CLOCK_S.max(timeout_s));
+        (same && age_s > timeout_s).then_some(age_s)
     }
 
-    /// Forget the baseline (the source restarted).
+    /// Decide again on the next position (the source restarted).
     pub fn reset(&mut self) {
         *self = Self::default();
     }
@@ -176,45 +159,40 @@ mod tests {
     }
 
     /// 20 Hz positions 5 ms late; the process stops for 3 s and then
-    /// answers the 60 queued positions within 60 ms: all of them are more
-    /// than 1 s late but the last 20, and the next fresh one is taken.
+    /// answers the 60 queued positions within 60 ms: those stamped more
+    /// than 1 s before now (40 of them) get none, the rest and the next
+    /// fresh one do.
     #[test]
     fn a_backlog_is_late_and_fresh_positions_are_not() {
         let mut c = LateCheck::default();
         for k in 0..100 {
-            let stamp = k as f64 * 0.05;
+            let stamp = 1000.0 + k as f64 * 0.05;
             assert_eq!(c.check(stamp, stamp + 0.005, 1.0), None);
         }
-        let stopped_at = 99.0 * 0.05;
+        let stopped_at = 1000.0 + 99.0 * 0.05;
         let resumed = stopped_at + 3.0;
-        let mut late = 0;
-        for k in 1..=60 {
-            let stamp = stopped_at + k as f64 * 0.05;
-            if c.check(stamp, resumed + k as f64 * 0.001, 1.0).is_some() {
-                late += 1;
-            }
-        }
-        // Stamps up to resumed - 1 s (+ the 1 % leak and the burst's 60 ms).
+        let late = (1..=60)
+            .filter(|k| {
+                let stamp = stopped_at + *k as f64 * 0.05;
+                c.check(stamp, resumed + *k as f64 * 0.001, 1.0).is_some()
+            })
+            .count();
         assert!((39..=41).contains(&late), "{late} late");
         assert_eq!(c.check(resumed + 0.1, resumed + 0.105, 1.0), None);
     }
 
-    /// A source whose clock is 1000 s off, or jumps 50 s once: taken, at
-    /// once and after input_timeout_s respectively.
+    /// Stamps in a time base of their own (a lockstep harness from 0
+    /// against a wall clock) are never judged late; a source on the node
+    /// clock whose clock is 5 s behind is (every position is 5 s old).
     #[test]
-    fn a_clock_offset_is_learned_not_dropped() {
+    fn stamps_of_another_time_base_are_not_judged() {
         let mut c = LateCheck::default();
-        for k in 0..20 {
+        for k in 0..100 {
             let t = k as f64 * 0.05;
-            assert_eq!(c.check(t - 1000.0, t, 1.0), None);
+            assert_eq!(c.check(t, 1.7e9 + 0.3 * t, 1.0), None);
         }
-        let mut dropped = 0;
-        for k in 20..100 {
-            let t = k as f64 * 0.05;
-            dropped += usize::from(c.check(t - 1050.0, t, 1.0).is_some());
-        }
-        // Dropped for 1 s of node time (21 positions at 20 Hz), then taken.
-        assert_eq!(dropped, 21);
+        let mut c = LateCheck::default();
+        assert_eq!(c.check(995.0, 1000.0, 1.0), Some(5.0));
     }
 
     #[test]
