@@ -88,7 +88,12 @@ def node_env(domain_id, **extra):
     return env
 
 
-def start_guidance(domain_id, *ros_args, expect_fqn=GUIDANCE_NODE):
+def start_guidance(domain_id, *ros_args, expect_fqn=GUIDANCE_NODE, mission=True):
+    """guidance_node with `ros_args`; with `mission` and no parameter file
+    of the test's own, on msg_config/guidance_node.yaml (the paper's path:
+    a bare node has none and publishes no references)."""
+    if mission and "--params-file" not in ros_args:
+        ros_args = ("--params-file", str(GUIDANCE_PARAMS), *ros_args)
     node = RustNode(
         [guidance_bin(), "--ros-args", *ros_args], env=node_env(domain_id), ready_pattern=UP_PATTERN
     )

@@ -111,6 +111,11 @@ def references_flow_again(session, out, what, timeout=10.0):
     return time.monotonic() - t0
 
 
+def latest_guidance_diag(loop):
+    g = [s for s in loop["diags"] if "los_guidance" in s.name]
+    return g[-1]
+
+
 def dds_threads(pid):
     """Names of the process's RustDDS threads (as comm shows them)."""
     names = []
@@ -177,9 +182,29 @@ def test_a_stopped_node_keeps_its_dds_side_and_its_state(loop, session, who, how
     rebuilds = node.output().count(REBUILT)
     threads = dds_threads(node.proc.pid)
     assert len(threads) == 2, threads
+    answers = []  # (sim clock when received, stamp answered), after the resume
+    clock = [0.0]
+    subs = []
+    if how == "SIGSTOP 3 s":
+        from geometry_msgs.msg import Vector3Stamped
+        from rosgraph_msgs.msg import Clock
+
+        subs = [
+            session.node.create_subscription(
+                Clock, "/clock", lambda m: clock.__setitem__(0, m.clock.sec + 1e-9 * m.clock.nanosec), 10
+            ),
+            session.node.create_subscription(
+                Vector3Stamped,
+                "/vessel/guidance/tracking_error",
+                lambda m: answers.append((clock[0], m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec)),
+                100,
+            ),
+        ]
+        session.spin_for(0.5)
     if how == "SIGSTOP 50 ms":
         stop_and_continue(node.proc, 0.05)
     elif how == "SIGSTOP 3 s":
+        answers.clear()
         stop_and_continue(node.proc, 3.0)
     else:
         debugger_attach(node.proc.pid, 1.0)
@@ -190,6 +215,20 @@ def test_a_stopped_node_keeps_its_dds_side_and_its_state(loop, session, who, how
         raise
     ok, est = converged(out)
     print(f"{who} {how}: references again {flow_s:.2f} s after the resume, estimate {est}")
+    if subs:
+        for sub in subs:
+            session.node.destroy_subscription(sub)
+        # No answer to a position older than input_timeout_s (1 s of sim
+        # time; the 3 s stop is 30 s of it): the backlog is dropped. The
+        # rclpy side's clock may lead the node's by a little: 0.5 s slack.
+        ages = [c - t for c, t in answers if c > 0.0]
+        print(f"{who} {how}: {len(ages)} answers after the resume, oldest position answered {max(ages):.2f} s old")
+        assert ages and max(ages) < 1.5, sorted(ages)[-5:]
+        session.spin_until(
+            lambda: int(diag_values(latest_guidance_diag(loop)).get("dropped_late", "0")) > 0,
+            timeout=5.0,
+            what="the dropped backlog counted as dropped_late",
+        )
     # The same DDS side carries on: both RustDDS threads, no rebuild.
     assert dds_threads(node.proc.pid) == threads
     assert node.output().count(REBUILT) == rebuilds, node.output()[-3000:]

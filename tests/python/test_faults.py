@@ -33,7 +33,8 @@ def guidance_bin():
 def start_guidance():
     env = {**os.environ, "ROS_DOMAIN_ID": str(DOMAIN), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
     env.pop("ROS_LOCALHOST_ONLY", None)
-    node = RustNode([guidance_bin(), "--ros-args"], env=env, ready_pattern=UP_PATTERN)
+    params = str(REPO / "msg_config" / "guidance_node.yaml")
+    node = RustNode([guidance_bin(), "--ros-args", "--params-file", params], env=env, ready_pattern=UP_PATTERN)
     assert node.fqn == "/vessel/los_guidance", node.output()
     return node
 

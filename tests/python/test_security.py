@@ -29,6 +29,7 @@ import pytest
 
 from conftest import REPO, RustNode
 from node_harness import (
+    GUIDANCE_PARAMS,
     CURRENT_DIRECTION_DEG,
     CURRENT_SPEED,
     GUIDANCE_NODE,
@@ -127,7 +128,9 @@ def secure_loop(keystores):
         # readers of one secure topic in one participant, which RustDDS
         # 0.15.1's crypto could not key (crates/rustdds, PATCHES.md,
         # shared-remote-endpoint-handle).
-        guidance = start_secure(guidance_bin(), ks, GUIDANCE_NODE, "-p", "use_sim_time:=true")
+        guidance = start_secure(
+            guidance_bin(), ks, GUIDANCE_NODE, "--params-file", str(GUIDANCE_PARAMS), "-p", "use_sim_time:=true"
+        )
         procs.append(guidance)
         if "no DDS Security" in guidance.output():
             pytest.fail("binaries built without --features security")

@@ -50,7 +50,15 @@ class Diags:
 
 
 def test_two_sims_on_the_same_topics_are_named(session):
+    from diagnostic_msgs.msg import DiagnosticStatus
+
+    from node_harness import latched_qos
+
     diags = Diags(session)
+    status = type("S", (), {"current": []})()
+    status_sub = session.node.create_subscription(
+        DiagnosticStatus, "/vessel/guidance/current/status", status.current.append, latched_qos()
+    )
     guidance = start_guidance(DOMAIN)
     sims = [start_sim(DOMAIN, "-p", "wait_for_guidance_s:=0.0")]
     try:
@@ -73,11 +81,23 @@ def test_two_sims_on_the_same_topics_are_named(session):
             timeout=10.0,
             what="/rosout naming the two sources",
         )
+        # The estimate is held and says why; the second sim's samples are
+        # dropped (the first one stays in use), and counted.
+        session.spin_until(
+            lambda: status.current and diag_values(status.current[-1]).get("status") == "held",
+            timeout=10.0,
+            what="current/status held",
+        )
+        v = diag_values(status.current[-1])
+        print(f"two sims: current/status {status.current[-1].message}")
+        assert "two publishers" in v["reason"], v
+        assert int(diag_values(diags.guidance())["dropped_other_source"]) > 0
     finally:
         for s in sims:
             s.stop()
         guidance.stop()
         diags.destroy()
+        session.node.destroy_subscription(status_sub)
 
 
 def test_use_sim_time_without_or_with_a_stopped_clock_is_stale(session):

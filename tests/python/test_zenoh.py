@@ -18,6 +18,7 @@ zenoh = pytest.importorskip("zenoh", reason="eclipse-zenoh is in the Kilted venv
 
 from conftest import RustNode  # noqa: E402
 from node_harness import (  # noqa: E402
+    GUIDANCE_PARAMS,
     CURRENT_DIRECTION_DEG,
     CURRENT_SPEED,
     GUIDANCE_NODE,
@@ -79,7 +80,7 @@ def closed_loop(client):
     """Section VI to T_END_S of sim time at time_scale 10; the guidance node
     stays up afterwards for the service tests."""
     taps = Taps(client, DOMAIN, TOPICS)
-    guidance = start_node(guidance_bin(), "-p", "use_sim_time:=true")
+    guidance = start_node(guidance_bin(), "--params-file", str(GUIDANCE_PARAMS), "-p", "use_sim_time:=true")
     sim = None
     try:
         sim = start_node(sim_bin(), "-p", "time_scale:=10.0")

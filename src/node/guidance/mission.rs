@@ -123,12 +123,21 @@ impl GuidanceNode {
         ) else {
             return;
         };
-        if now.following.hull_slow && !before.is_some_and(|b| b.following.hull_slow) {
-            self.event(NodeEvent::HullSlow {
-                asked_m_s: self.last.map_or(out.u_rd_m_s, |o| o.u_rd_m_s),
-                makes_m_s: self.velocity.map_or(0.0, |v| v.value.ur_m_s),
-                particle_m_s: now.particle_speed_m_s,
-            });
+        // Said once it has lasted two windows: a start from rest, where
+        // the hull is short of u_rd while it accelerates, is not news.
+        if !now.following.hull_slow {
+            self.hull_slow_since_s = None;
+        } else {
+            let since = *self.hull_slow_since_s.get_or_insert(out.time_s);
+            let lasting = out.time_s - since >= 2.0 * self.config.law.follow_window_s;
+            if lasting && !self.hull_slow_said {
+                self.hull_slow_said = true;
+                self.event(NodeEvent::HullSlow {
+                    asked_m_s: self.last.map_or(out.u_rd_m_s, |o| o.u_rd_m_s),
+                    makes_m_s: self.velocity.map_or(0.0, |v| v.value.ur_m_s),
+                    particle_m_s: now.particle_speed_m_s,
+                });
+            }
         }
         if now.route_complete && !before.is_some_and(|b| b.route_complete) {
             self.event(NodeEvent::RouteComplete);

@@ -90,6 +90,10 @@ pub struct GuidanceNode {
     late: LateCheck,
     /// Lone surge glitches.
     surge: SurgeGlitch,
+    /// Path time since the hull has been slow, and whether it was said
+    /// (once per path).
+    hull_slow_since_s: Option<f64>,
+    hull_slow_said: bool,
 }
 
 impl GuidanceNode {
@@ -145,6 +149,8 @@ impl GuidanceNode {
             water: WaterCheck::default(),
             late: LateCheck::default(),
             surge: SurgeGlitch::default(),
+            hull_slow_since_s: None,
+            hull_slow_said: false,
         })
     }
 
@@ -309,6 +315,7 @@ impl GuidanceNode {
             self.last_step = None;
             self.suspect = None;
             self.last = None;
+            self.hull_slow_said = false;
         }
         if let Some(e) = particle_faster_than_hull(Some(&self.config), &next) {
             self.event(e);
