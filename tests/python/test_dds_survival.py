@@ -184,6 +184,7 @@ def test_a_stopped_node_keeps_its_dds_side_and_its_state(loop, session, who, how
     assert len(threads) == 2, threads
     answers = []  # (sim clock when received, stamp answered), after the resume
     clock = [0.0]
+    clock_at_stop = 0.0
     subs = []
     if how == "SIGSTOP 3 s":
         from geometry_msgs.msg import Vector3Stamped
@@ -204,8 +205,13 @@ def test_a_stopped_node_keeps_its_dds_side_and_its_state(loop, session, who, how
     if how == "SIGSTOP 50 ms":
         stop_and_continue(node.proc, 0.05)
     elif how == "SIGSTOP 3 s":
+        # Spinning through the stop, so that every answer sent before it is
+        # taken before the count starts.
+        clock_at_stop = clock[0]
+        node.proc.send_signal(signal.SIGSTOP)
+        session.spin_for(3.0)
         answers.clear()
-        stop_and_continue(node.proc, 3.0)
+        node.proc.send_signal(signal.SIGCONT)
     else:
         debugger_attach(node.proc.pid, 1.0)
     try:
@@ -219,11 +225,14 @@ def test_a_stopped_node_keeps_its_dds_side_and_its_state(loop, session, who, how
         for sub in subs:
             session.node.destroy_subscription(sub)
         # No answer to a position older than input_timeout_s (1 s of sim
-        # time; the 3 s stop is 30 s of it): the backlog is dropped. The
-        # rclpy side's clock may lead the node's by a little: 0.5 s slack.
-        ages = [c - t for c, t in answers if c > 0.0]
+        # time; the 3 s stop is 30 s of it): the backlog is dropped. Only
+        # positions stamped after the stop count: an answer computed just
+        # before it can leave the node after the resume (its writer was
+        # stopped mid-send); heading_ref_stamped lets an autopilot tell.
+        # The rclpy side's clock may lead the node's by a little: 0.5 s slack.
+        ages = [c - t for c, t in answers if c > 0.0 and t > clock_at_stop + 0.1]
         print(f"{who} {how}: {len(ages)} answers after the resume, oldest position answered {max(ages):.2f} s old")
-        assert ages and max(ages) < 1.5, sorted(ages)[-5:]
+        assert ages and max(ages) < 1.5, (sorted(ages)[-5:], node.output()[-3000:])
         session.spin_until(
             lambda: int(diag_values(latest_guidance_diag(loop)).get("dropped_late", "0")) > 0,
             timeout=5.0,

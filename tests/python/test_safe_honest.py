@@ -101,6 +101,9 @@ class Rep105Boat:
         self.t = 0.0
 
     def wait_matched(self):
+        """Discovery, then the boat at rest until the node answers: the
+        first answers can be lost while each side still learns of the
+        other, and a stamp once stepped is not stepped again."""
         self.session.spin_until(
             lambda: self.odom.get_subscription_count() > 0
             and self.vel.get_subscription_count() > 0
@@ -108,6 +111,17 @@ class Rep105Boat:
             timeout=20.0,
             what="discovery",
         )
+        self.t = -10.0
+        answered = lambda: (
+            "tracking_error" in self.out.latest
+            and abs(stamp_s(self.out.latest["tracking_error"].header) - self.t) < 1e-6
+        )
+        while not answered():
+            assert self.t < 0.0, "no answer to a boat at rest for 10 s"
+            self.t += DT_S
+            self.send()
+            self.session.spin_for(DT_S)
+        self.t += DT_S
 
     def send(self, ur=None):
         from geometry_msgs.msg import TwistStamped
@@ -244,6 +258,9 @@ def test_a_boat_slower_than_the_particle_ends_on_the_line_with_a_true_estimate(s
             assert "the hull does not make the surge asked" in guidance.output(), guidance.output()[-2000:]
         else:
             assert "is above the hull's u_rd_max_m_s" in guidance.output(), guidance.output()[-2000:]
+    except BaseException:
+        print("guidance:\n" + guidance.output()[-3000:])
+        raise
     finally:
         guidance.stop()
         boat.destroy()

@@ -129,11 +129,21 @@ impl GuidanceNode {
         Ok(r.value)
     }
 
-    /// A position in sequence that waited longer than its peers is not
-    /// answered ([`LateCheck`]); stamp jumps are judged before, by the
-    /// restart and gap rules.
+    /// A position older than `input_timeout_s` on the node clock is not
+    /// answered ([`LateCheck`]), nor any while the node's sim clock is
+    /// behind after the node did not run; a stamp far back is judged by
+    /// the restart rule instead.
     pub(super) fn check_late(&mut self, stamp_s: f64, now_s: f64) -> Result<(), NoStep> {
         let timeout_s = self.config.input_timeout_s;
+        if let Some((_, not_run_s)) = self.clock_behind {
+            return Err(self.drop_input(Dropped {
+                input: Input::Position,
+                reason: DropReason::Late,
+                detail: format!(
+                    "stamped {stamp_s:.3} s, processed after the node did not run for {not_run_s:.1} s of wall time and before /clock caught up"
+                ),
+            }));
+        }
         match self.late.check(stamp_s, now_s, timeout_s) {
             None => Ok(()),
             Some(late_s) => Err(self.drop_input(Dropped {

@@ -114,6 +114,14 @@ impl GuidanceNode {
                 ),
             ));
         }
+        let no_path = self.law.is_none();
+        if no_path {
+            problems.push((
+                Level::Warn,
+                "waiting for a path (nav_msgs/Path on guidance/path, or waypoints): no references"
+                    .to_string(),
+            ));
+        }
         if !missing.is_empty() {
             problems.push((Level::Stale, format!("waiting for {}", missing.join(", "))));
         }
@@ -278,14 +286,15 @@ impl GuidanceNode {
         if self.last.is_some_and(|o| o.u_rd_limited()) {
             problems.push((
                 Level::Warn,
-                "surge reference limited to the vessel speed range (theta_x_hat frozen)"
+                "surge reference limited to the vessel speed range (the particle waits)"
                     .to_string(),
             ));
         }
         // Waiting for inputs (or for the first /clock) that never came yet
         // are the only problems above OK: how every start begins.
         let waiting = usize::from(!missing.is_empty())
-            + usize::from(matches!(self.clock_stalled, Some(None)));
+            + usize::from(matches!(self.clock_stalled, Some(None)))
+            + usize::from(no_path);
         let only_waiting =
             waiting > 0 && problems.iter().filter(|(l, _)| *l != Level::Ok).count() == waiting;
         let (level, message) = match problems.iter().map(|(l, _)| *l).max() {
@@ -339,7 +348,18 @@ impl GuidanceNode {
                 o.current_exceeds_speed().to_string(),
             );
             kv("theta_y_at_bound", at_bound.to_string());
+            if let Some(a) = o.adaptive() {
+                kv("particle_speed_m_s", format!("{:.6}", a.particle_speed_m_s));
+                kv("particle_lag_m", format!("{:.3}", a.particle_lag_m));
+                kv("hull_slow", a.following.hull_slow.to_string());
+                kv("estimate_status", a.estimate.status.name().to_string());
+                kv(
+                    "estimate_uncertainty_m_s",
+                    format!("{:.6}", a.estimate.uncertainty_m_s),
+                );
+            }
         }
+        kv("mission", self.mission().label().to_string());
         for (input, a) in ages {
             kv(
                 &format!("{input}_age_s"),

@@ -90,6 +90,10 @@ pub struct GuidanceNode {
     late: LateCheck,
     /// Lone surge glitches.
     surge: SurgeGlitch,
+    /// With sim time, after the node did not run for a while: the
+    /// `/clock` count then and how long it did not run, until `/clock`
+    /// advances.
+    clock_behind: Option<(u64, f64)>,
     /// Path time since the hull has been slow, and whether it was said
     /// (once per path).
     hull_slow_since_s: Option<f64>,
@@ -149,6 +153,7 @@ impl GuidanceNode {
             water: WaterCheck::default(),
             late: LateCheck::default(),
             surge: SurgeGlitch::default(),
+            clock_behind: None,
             hull_slow_since_s: None,
             hull_slow_said: false,
         })
@@ -231,7 +236,19 @@ impl GuidanceNode {
     /// clock as well (a lockstep harness that holds the clock while it
     /// feeds every input still steers; a stack whose heading stopped does
     /// not). A `/clock` that never came stops the references.
+    ///
+    /// A node that has not run for `input_timeout_s` of wall time (stopped,
+    /// starved) holds a sim clock as old as its last `/clock`: until a
+    /// new one arrives, no position can be judged fresh on it, and none is
+    /// answered ([`Self::check_late`]).
     pub fn on_clock(&mut self, sim_time: bool, updates: u64, wall_s: f64) {
+        let not_run_s = wall_s - self.clock_seen.2;
+        if sim_time && self.clock_seen.2 > 0.0 && not_run_s > self.config.input_timeout_s {
+            self.clock_behind = Some((self.clock_seen.0, not_run_s));
+        }
+        if self.clock_behind.is_some_and(|(n, _)| n != updates) {
+            self.clock_behind = None;
+        }
         if updates != self.clock_seen.0 {
             self.clock_seen = (updates, wall_s, wall_s);
         }
@@ -483,7 +500,9 @@ impl GuidanceNode {
                 StampVerdict::FarAhead => Some(false),
                 StampVerdict::Drop(d) => return Err(self.drop_input(d)),
             };
-            if far_back.is_none() {
+            // A stamp far back is a restart (below); one far ahead that is
+            // old on the node clock is a backlog all the same.
+            if far_back != Some(true) {
                 self.check_late(stamp_s, now_s)?;
             }
             if let Some(back) = far_back {

@@ -379,7 +379,11 @@ impl AdaptiveLos {
         st.hold_theta_x = !holds_38 || a.parked;
         st.follow.prev_refs = Some((out.psi_d_rad, out.u_rd_m_s));
         st.learned_s += a.learned_over_s;
-        st.spread_m_s = self.spread_m_s(&st, &a.drive, a.dt_s);
+        // A completed route integrates nothing: the estimate, and how sure
+        // it is, stay as they were.
+        if !st.route_complete {
+            st.spread_m_s = self.spread_m_s(&st, &a.drive, a.dt_s);
+        }
         let mut out = out;
         out.detail.estimate = EstimateQuality {
             status: self.status(&st, &out.detail, a.hold, a.parked),
@@ -415,8 +419,11 @@ impl AdaptiveLos {
     ) -> EstimateStatus {
         let p = &self.params;
         let on_bound = d.observer.theta_y_hat_m_s.abs() >= p.theta_y_bound_m_s * (1.0 - 1e-9);
-        // A stopped vessel (route complete) has Ur = 0 by design.
-        let too_fast = d.current_exceeds_speed && !st.route_complete;
+        // A stopped vessel (route complete) has Ur = 0 by design, and a
+        // vessel at rest that has learned no cross current is no news.
+        let too_fast = d.current_exceeds_speed
+            && !st.route_complete
+            && d.observer.theta_y_hat_m_s.abs() > p.epsilon_m_s;
         if on_bound || too_fast || !st.spread_m_s.is_finite() {
             EstimateStatus::Invalid
         } else if hold.any() || parked || st.route_complete {
