@@ -73,8 +73,9 @@
     # Time constant of the follow check (is the vessel making u_rd and psi_d?) and
     # of the estimate's uncertainty envelope. [s] range [0.1, 600]
     follow_window_s: 5.0
-    # ur this far below u_rd holds theta_x_hat; lasting over follow_window_s, the
-    # hull is slow and the particle waits for it. [m/s] range [0.01, 10]
+    # u_rd - ur, low-passed over follow_window_s, above half of this holds
+    # theta_x_hat; above all of it, the hull is slow and the particle waits for
+    # it. [m/s] range [0.01, 10]
     follow_surge_tol_m_s: 0.3
     # A heading this far off psi_d holds theta_y_hat. [rad] range [0.01, 3.2]
     follow_heading_tol_rad: 0.3490658503988659

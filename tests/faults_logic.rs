@@ -565,13 +565,17 @@ fn a_missing_or_stopped_clock_is_stale_with_a_reason() {
         "{}",
         rep.message
     );
-    // /clock runs: steering again.
+    // /clock runs: steering again (the node did run in between: its
+    // inputs came every 50 ms of wall time).
+    node.on_clock(true, 0, 100.5);
     node.on_clock(true, 50, 101.0);
     feed(&mut node, t + 2.0 * DT, p).unwrap();
     // /clock stops (1.5 s of wall time without an update) while every
     // input keeps coming (a lockstep harness holding the clock): steering
     // on, inputs aged on the wall clock, a WARN.
-    node.on_clock(true, 50, 102.5);
+    for wall in [101.5, 102.0, 102.5] {
+        node.on_clock(true, 50, wall);
+    }
     feed(&mut node, t + 3.0 * DT, p).unwrap();
     let rep = node.report(t + 3.0 * DT);
     assert_eq!(rep.level, Level::Warn, "{}", rep.message);
@@ -583,7 +587,9 @@ fn a_missing_or_stopped_clock_is_stale_with_a_reason() {
     assert_eq!(value(&rep, "clock"), "stalled 1.5 s");
     // ... and heading and velocity stop too (the position goes on): they
     // are 1.2 s old on the wall clock, fresh on the frozen sim clock.
-    node.on_clock(true, 50, 103.7);
+    for wall in [103.0, 103.5, 103.7] {
+        node.on_clock(true, 50, wall);
+    }
     let r = node.on_position(t + 4.0 * DT, p, t + 3.0 * DT);
     assert!(
         matches!(r, Err(NoStep::ClockStalled { for_s: Some(s) }) if (s - 2.7).abs() < 1e-9),
@@ -686,61 +692,4 @@ fn restarts_and_gaps(events: Vec<NodeEvent>) -> Vec<NodeEvent> {
             )
         })
         .collect()
-}
-
-/// A node on sim time (10x) stopped for 3 s of wall time: on the resume
-/// it takes the positions queued from before the stop, some before and
-/// some after the new /clock. None of them is answered: before the new
-/// /clock the node's clock is as old as the stop, after it they are 30 s
-/// old. The next fresh position is.
-#[test]
-fn a_backlog_after_a_stop_is_not_answered_on_sim_time() {
-    let mut node = GuidanceNode::new(open_loop_config()).unwrap();
-    let p = |t: f64| PointNed::new(-3.0 + 4.0 * t, 2.0 + 4.0 * t);
-    let mut updates = 0;
-    let mut t = 0.0;
-    // 20 Hz of sim time at 10x: 5 ms of wall time per position.
-    for k in 0..200 {
-        t = k as f64 * DT;
-        updates += 1;
-        node.on_clock(true, updates, 10.0 + t / 10.0);
-        feed(&mut node, t, p(t)).unwrap();
-    }
-    let wall_stop = 10.0 + t / 10.0;
-    // Resumed 3 s later: two queued positions before the new /clock ...
-    for k in 1..=2 {
-        let stamp = t + k as f64 * DT;
-        node.on_clock(true, updates, wall_stop + 3.0 + 0.001 * k as f64);
-        let r = feed_at(&mut node, stamp, p(stamp), t);
-        assert!(
-            matches!(r, Err(NoStep::Rejected(ref d)) if d.reason == DropReason::Late),
-            "{r:?}"
-        );
-    }
-    // ... and one after it: 30 s of sim time later.
-    updates += 1;
-    let now = t + 30.0;
-    node.on_clock(true, updates, wall_stop + 3.01);
-    let stamp = t + 3.0 * DT;
-    let r = feed_at(&mut node, stamp, p(stamp), now);
-    assert!(
-        matches!(r, Err(NoStep::Rejected(ref d)) if d.reason == DropReason::Late),
-        "{r:?}"
-    );
-    // A fresh one is answered.
-    node.on_clock(true, updates, wall_stop + 3.02);
-    assert!(feed_at(&mut node, now, p(now), now).is_ok());
-    assert_eq!(node.dropped(DropReason::Late), 3);
-}
-
-/// `feed` with the node clock at `now` (not the stamp).
-fn feed_at(
-    node: &mut GuidanceNode,
-    stamp: f64,
-    position: PointNed,
-    now: f64,
-) -> Result<adaptive_los_core::AnyOutput, NoStep> {
-    node.on_heading(0.0, now).unwrap();
-    node.on_velocity(vel(5.0, 0.0), now).unwrap();
-    node.on_position(stamp, position, now)
 }

@@ -346,7 +346,11 @@ proptest! {
                     check(&mut node, r, now);
                 }
                 Op::Path(p) => {
-                    let _ = node.set_param(WAYPOINTS, &ParamValue::DoubleArray(convert::path_waypoints(&p, WorldFrame::Ned)));
+                    // As the shell takes a nav_msgs/Path.
+                    let stamp = p.header.stamp.to_nanos() as f64 * 1e-9;
+                    if let Ok(Some(change)) = node.path_change(stamp, convert::path_waypoints(&p, WorldFrame::Ned)) {
+                        let _ = node.set_params(&change);
+                    }
                 }
                 Op::Report => check(&mut node, Err(NoStep::Waiting(Input::Position)), now),
                 Op::Advance(dt) => now += dt,

@@ -335,9 +335,12 @@ fn simulate_command_writes_trajectory_summary_and_figures() {
 }
 
 /// Offline runs limit u_rd as the guidance node does unless told not to:
-/// a route with a turn that the paper's unlimited law drives astern beyond
-/// any vessel's speed (issue 12) runs to the end with the default limits and
-/// still aborts with `--no-surge-limits`.
+/// a route with a turn that the paper's unlimited law once drove astern
+/// beyond any vessel's speed (issue 12) runs to the end with the default
+/// limits. With `--no-surge-limits` it now runs to the end too: the
+/// autopilot cannot make u_rd out of the turn, the particle waits for it
+/// (docs/EQUATIONS.md 10.1), and u_rd stays within -2.2 and 16.1 m/s
+/// instead of running away; the stderr note says so.
 #[test]
 fn simulate_limits_the_surge_reference_by_default() {
     let dir = tempfile::tempdir().unwrap();
@@ -366,8 +369,18 @@ fn simulate_limits_the_surge_reference_by_default() {
     let u_rd: Vec<f64> = rows.iter().map(|r| r[col].parse().unwrap()).collect();
     assert!(u_rd.iter().all(|u| (0.0..=20.0).contains(u)));
     let unlimited = run(&["--no-surge-limits"], "unlimited");
-    assert!(!unlimited.status.success());
-    assert!(String::from_utf8_lossy(&unlimited.stderr).contains("ur_m_s"));
+    let stderr = String::from_utf8_lossy(&unlimited.stderr);
+    assert!(unlimited.status.success(), "{stderr}");
+    assert!(stderr.contains("the particle waited"), "{stderr}");
+    let (_, rows) = read_csv(&dir.path().join("unlimited").join("trajectory.csv"));
+    let u_rd: Vec<f64> = rows.iter().map(|r| r[col].parse().unwrap()).collect();
+    assert!(
+        u_rd.iter().all(|u| (-5.0..=20.0).contains(u)),
+        "{:?}",
+        u_rd.iter()
+            .copied()
+            .fold((f64::MAX, f64::MIN), |(a, b), u| (a.min(u), b.max(u)))
+    );
 }
 
 /// Monte Carlo with the Otter hull in the loop: with Uc <= 0.4 Ut (below

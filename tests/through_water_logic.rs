@@ -15,8 +15,16 @@ fn run(
     sim_config: SimConfig,
     over_ground: bool,
 ) -> (Option<(f64, WaterFinding)>, f64, adaptive_los::node::Report) {
+    run_with(sim_config, over_ground, GuidanceConfig::paper())
+}
+
+fn run_with(
+    sim_config: SimConfig,
+    over_ground: bool,
+    config: GuidanceConfig,
+) -> (Option<(f64, WaterFinding)>, f64, adaptive_los::node::Report) {
     let mut sim = SimNode::new(sim_config).unwrap();
-    let mut guidance = GuidanceNode::new(GuidanceConfig::paper()).unwrap();
+    let mut guidance = GuidanceNode::new(config).unwrap();
     let mut s = sim.sample();
     let mut first = None;
     let mut worst_late: f64 = 0.0;
@@ -84,9 +92,31 @@ fn a_true_feed_with_noise_never_warns() {
     }
 }
 
+/// An over-ground feed on a vessel whose autopilot makes u_rd through the
+/// water: the fed ur falls short of u_rd by the along-path current. By
+/// default the follow check takes the speed log at its word: the hull
+/// reads as slow, the particle waits (docs/EQUATIONS.md 10.1), the
+/// current it cannot see is lost, and the diagnostics say the hull is
+/// slow. Where the vessel is known to make u_rd (the follow check's surge
+/// tolerance opened wide, the paper's assumption), the shortfall is
+/// current again and the feed is named.
 #[test]
 fn an_over_ground_feed_is_named() {
-    let (first, _, report) = run(noisy("autopilot"), true);
+    let (_, _, report) = run(noisy("autopilot"), true);
+    let v = |k: &str| {
+        report
+            .values
+            .iter()
+            .find(|(kk, _)| kk == k)
+            .unwrap()
+            .1
+            .clone()
+    };
+    assert_eq!(v("hull_slow"), "true");
+    assert!(v("particle_lag_m").parse::<f64>().unwrap() > 50.0);
+    let mut trusting = GuidanceConfig::paper();
+    trusting.law.follow_surge_tol_m_s = 10.0;
+    let (first, _, report) = run_with(noisy("autopilot"), true, trusting);
     let (t, finding) = first.expect("the over-ground feed is found");
     println!("over-ground feed named at t = {t:.1} s: {finding}");
     assert!(

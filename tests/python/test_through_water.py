@@ -71,10 +71,15 @@ def test_odometry_twist_fed_as_relative_velocity_is_named(session):
         relay_pub.publish(t)
 
     relay_sub = node.create_subscription(Odometry, "/vessel/nav/odometry", relay, 50)
+    # The follow check's surge tolerance opened wide: the vessel is known
+    # to make u_rd through the water (the sim's autopilot does). By default
+    # the over-ground twist's shortfall against u_rd reads as a slow hull
+    # instead (the README's "Over-ground is not through-the-water").
     guidance = start_guidance(
         DOMAIN,
         "-p", "pose_input:=odometry",
         "-p", "use_sim_time:=true",
+        "-p", "follow_surge_tol_m_s:=10.0",
         "-r", "/vessel/nav/relative_velocity:=/vessel/nav/odom_twist",
     )
     sim = start_sim(DOMAIN, "-p", "publish_odometry:=true", "-p", "time_scale:=5.0", *NOISE)

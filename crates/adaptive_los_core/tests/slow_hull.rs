@@ -149,7 +149,9 @@ fn an_unconfirmed_shortfall_holds_theta_x() {
         .windows(2)
         .filter(|w| w[1].detail.following.surge_short && !w[1].detail.following.hull_slow)
         .collect();
-    assert!(held.len() > 10, "{} held steps", held.len());
+    // Held from the low-passed shortfall above 0.15 m/s to the hull found
+    // slow above 0.3 m/s (9 steps of 50 ms here).
+    assert!(held.len() >= 5, "{} held steps", held.len());
     for w in held {
         assert_eq!(
             w[0].detail.observer.theta_x_hat_m_s, w[1].detail.observer.theta_x_hat_m_s,

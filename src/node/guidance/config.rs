@@ -235,7 +235,7 @@ static SPECS: &[ParamSpec<GuidanceConfig>] = &[
         },
     },
     Spec::double("follow_window_s", "s", "Time constant of the follow check (is the vessel making u_rd and psi_d?) and of the estimate's uncertainty envelope.", Range::float(0.1, 600.0), |c| &mut c.law.follow_window_s).first_of("Following and the estimate's status (docs/EQUATIONS.md, 10.1)"),
-    Spec::double("follow_surge_tol_m_s", "m/s", "ur this far below u_rd holds theta_x_hat; lasting over follow_window_s, the hull is slow and the particle waits for it.", Range::float(0.01, 10.0), |c| &mut c.law.follow_surge_tol_m_s),
+    Spec::double("follow_surge_tol_m_s", "m/s", "u_rd - ur, low-passed over follow_window_s, above half of this holds theta_x_hat; above all of it, the hull is slow and the particle waits for it.", Range::float(0.01, 10.0), |c| &mut c.law.follow_surge_tol_m_s),
     Spec::double("follow_heading_tol_rad", "rad", "A heading this far off psi_d holds theta_y_hat.", Range::float(0.01, 3.2), |c| &mut c.law.follow_heading_tol_rad),
     Spec::double("converged_tol_m_s", "m/s", "The current estimate is converged once its uncertainty stays below this.", Range::float(1e-6, 10.0), |c| &mut c.law.converged_tol_m_s),
     Spec::double("max_relative_speed_m_s", "m/s", "Faster ur or vr readings are dropped as sensor faults.", Range::float(0.1, 100.0), |c| &mut c.law.max_relative_speed_m_s).first_of("Input checks and timing"),

@@ -99,7 +99,7 @@ impl GuidanceNode {
         }
         if flat_ne.len() < 4 {
             return Err(format!(
-                "a path needs at least 2 poses, got {} (to end the mission, set waypoints to [])",
+                "a path needs at least 2 waypoints, got {} (to end the mission, set waypoints to [])",
                 flat_ne.len() / 2
             ));
         }

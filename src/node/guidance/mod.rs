@@ -367,34 +367,6 @@ impl GuidanceNode {
         self.input_stamps[input.index()] = stamp_s;
     }
 
-    /// The law takes heading and velocity as measured at the position's
-    /// stamp. Their freshness is judged on arrival; this counts the steps
-    /// whose inputs' own stamps are more than `input_timeout_s` from the
-    /// position's: unset (0, a driver that never fills its header), or
-    /// otherwise off (a lagging driver, a bag replayed beside live
-    /// positions). Reported, not dropped: the values are fresh on arrival,
-    /// and refusing them would stop guidance over a header field.
-    fn check_input_stamps(&mut self, position_stamp_s: f64) {
-        for input in Input::BESIDE_POSITION {
-            let i = input.index();
-            let Some(stamp_s) = self.input_stamps[i] else {
-                continue;
-            };
-            let lag_s = position_stamp_s - stamp_s;
-            // 0 is a time like any other in a simulation that starts there;
-            // it means "unset" only where the positions are far from it.
-            if lag_s.abs() <= self.config.input_timeout_s {
-                self.stamp_lags_s[i] = Some(lag_s);
-            } else if stamp_s == 0.0 {
-                self.counters.stamps_unset[i] += 1;
-                self.stamp_lags_s[i] = None;
-            } else {
-                self.counters.stamps_skewed[i] += 1;
-                self.stamp_lags_s[i] = Some(lag_s);
-            }
-        }
-    }
-
     /// A relative-velocity message.
     ///
     /// # Errors

@@ -55,8 +55,9 @@ pub struct AdaptiveLosParams {
     /// Time constant of the follow check and of the uncertainty envelope,
     /// s (docs/EQUATIONS.md, section 10.1).
     pub follow_window_s: f64,
-    /// ur this far below u_rd holds theta_x_hat for the step; lasting over
-    /// `follow_window_s`, it makes the particle wait for the hull, m/s.
+    /// u_rd - ur, low-passed over `follow_window_s`: above half of this
+    /// holds theta_x_hat, above all of it the hull is slow and the particle
+    /// waits for it, m/s.
     pub follow_surge_tol_m_s: f64,
     /// A heading this far off psi_d holds theta_y_hat for the step, rad.
     pub follow_heading_tol_rad: f64,
