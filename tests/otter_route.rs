@@ -157,3 +157,46 @@ fn dropping_beta_r_from_eq_15_costs_cross_track_error_in_turns() {
         }
     }
 }
+
+/// The paper's Section VI on the Otter (issue 22): Ut = 5 m/s against a
+/// hull whose top speed is 3.09 m/s. The particle waits for the hull
+/// (docs/EQUATIONS.md 10.1): the run ends on the line with the estimate on
+/// the truth (1.0 m/s toward -40 deg), and stderr and summary.json say
+/// the hull could not make u_rd and how far the particle waited, instead
+/// of a silent summary (once: xe = -779 m, Uc_hat = 4.30 m/s toward
+/// -94 deg, exit 0).
+#[test]
+fn the_papers_scenario_on_the_otter_is_waited_for_and_said() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_adaptive_los"))
+        .args(["simulate", "--vessel", "otter", "--out"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("note: the vessel could not make u_rd")
+            && stderr.contains("the particle waited"),
+        "{stderr}"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap())
+            .unwrap();
+    let f = &summary["final"];
+    let speed = f["current_speed_hat"].as_f64().unwrap();
+    let direction = f["current_direction_hat_deg"].as_f64().unwrap();
+    assert!((speed - 1.0).abs() < 0.01, "Uc_hat {speed}");
+    assert!((direction + 40.0).abs() < 1.0, "beta_c_hat {direction}");
+    assert!(f["xe"].as_f64().unwrap().abs() < 0.1 && f["ye"].as_f64().unwrap().abs() < 0.1);
+    let feasibility = &summary["feasibility"];
+    assert!(
+        feasibility["hull_slow_s"].as_f64().unwrap() > 200.0,
+        "{feasibility}"
+    );
+    assert!(
+        feasibility["particle_waited_m"].as_f64().unwrap() > 500.0,
+        "{feasibility}"
+    );
+    assert_eq!(feasibility["estimate_status"], "converged", "{feasibility}");
+}

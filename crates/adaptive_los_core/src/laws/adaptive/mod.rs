@@ -9,6 +9,7 @@
 
 pub mod observer;
 pub mod params;
+mod quality;
 pub mod references;
 pub mod state;
 pub mod trust;
