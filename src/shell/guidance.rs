@@ -476,6 +476,7 @@ async fn guidance_loop(
             .publish(convert::path_status(&fqn, None, &start_status)),
     );
     let mut watched = std::time::Instant::now();
+    let mut estimate_said: Option<EstimateStatus> = None;
     loop {
         // Also here, not only on the timer: a backlog of inputs, each step
         // publishing into a dead event loop (every write blocking to its
@@ -597,30 +598,26 @@ async fn guidance_loop(
                     }
                 }
                 published("/diagnostics", io.diagnostics.publish(convert::diagnostic_array(&diag_name, &report, node.now_or_zero())));
+                publish_estimate(node, core, io, &fqn);
                 continue;
             }
         }
         let Some((result, stamp)) = stepped else {
             continue;
         };
-        let (events, frame, estimate) = {
+        let (events, frame) = {
             let mut g = lock(core);
-            let now = now_s(node);
-            (
-                g.take_events(),
-                g.config().output_frame,
-                g.estimate_report(now),
-            )
+            (g.take_events(), g.config().output_frame)
         };
         match &result {
             Ok(out) => {
                 io.publish(out, stamp, frame, &names);
-                if let Some(e) = &estimate {
-                    published(
-                        "current/status",
-                        io.current_status
-                            .publish(convert::estimate_status(&fqn, e, frame)),
-                    );
+                // current/status on a change of the law's status here, and
+                // once a second with the diagnostics: not a string per step.
+                let status = out.adaptive().map(|a| a.estimate.status);
+                if status != estimate_said {
+                    estimate_said = status;
+                    publish_estimate(node, core, io, &fqn);
                 }
             }
             Err(n) => log::trace!("no step: {n:?}"),
@@ -636,6 +633,22 @@ async fn guidance_loop(
             );
         }
         log_input(node, &mut limiter, wall_s(), &result, events);
+    }
+}
+
+/// `guidance/current/status` as the node logic reports it now, if there is
+/// an estimate.
+fn publish_estimate(node: &RosNode, core: &Mutex<GuidanceNode>, io: &GuidanceIo, fqn: &str) {
+    let (report, frame) = {
+        let g = lock(core);
+        (g.estimate_report(now_s(node)), g.config().output_frame)
+    };
+    if let Some(e) = report {
+        published(
+            "current/status",
+            io.current_status
+                .publish(convert::estimate_status(fqn, &e, frame)),
+        );
     }
 }
 

@@ -12,6 +12,7 @@ Environment:
 """
 
 import math
+import tempfile
 import os
 import time
 from pathlib import Path
@@ -88,12 +89,22 @@ def node_env(domain_id, **extra):
     return env
 
 
+def paper_params_for_any_node():
+    """msg_config/guidance_node.yaml with its section for any node name
+    (`/**:`), so that a test that renames the node (`-r __node:=...`) runs
+    the paper's scenario too."""
+    path = Path(tempfile.gettempdir()) / f"guidance_paper_any_{os.getpid()}.yaml"
+    if not path.exists():
+        path.write_text(GUIDANCE_PARAMS.read_text().replace("/**/los_guidance:", "/**:"))
+    return path
+
+
 def start_guidance(domain_id, *ros_args, expect_fqn=GUIDANCE_NODE, mission=True):
     """guidance_node with `ros_args`; with `mission` and no parameter file
     of the test's own, on msg_config/guidance_node.yaml (the paper's path:
     a bare node has none and publishes no references)."""
     if mission and "--params-file" not in ros_args:
-        ros_args = ("--params-file", str(GUIDANCE_PARAMS), *ros_args)
+        ros_args = ("--params-file", str(paper_params_for_any_node()), *ros_args)
     node = RustNode(
         [guidance_bin(), "--ros-args", *ros_args], env=node_env(domain_id), ready_pattern=UP_PATTERN
     )

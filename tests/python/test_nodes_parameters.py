@@ -14,6 +14,7 @@ import yaml
 from node_harness import (
     GUIDANCE_NODE,
     GUIDANCE_PARAMS,
+    paper_params_for_any_node,
     SECTION_VI,
     NavFeed,
     Outputs,
@@ -243,7 +244,8 @@ def test_invalid_set_rejected_and_old_value_kept(guidance, session, name, value,
 
 def test_params_file_and_p_override(session):
     """-p on the command line wins over --params-file; the rest comes from the file."""
-    node = start_guidance(DOMAIN, "-r", "__node:=los_override", "--params-file", str(GUIDANCE_PARAMS),
+    # The file's section for any node name: its own is /**/los_guidance.
+    node = start_guidance(DOMAIN, "-r", "__node:=los_override", "--params-file", str(paper_params_for_any_node()),
                           "-p", "lookahead_m:=30.0", expect_fqn="/vessel/los_override")
     try:
         got = session.get_parameters("/vessel/los_override", sorted(SECTION_VI))
