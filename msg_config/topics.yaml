@@ -31,7 +31,7 @@ guidance_node:
     nav/fix:               {type: sensor_msgs/msg/NavSatFix, qos: best_effort, note: "pose_input navsatfix; about the datum; NO_FIX dropped"}
     nav/imu:               {type: sensor_msgs/msg/Imu, qos: best_effort, note: "pose_input navsatfix; heading from the orientation"}
     nav/relative_velocity: {type: geometry_msgs/msg/TwistStamped, qos: best_effort, note: "through the water; linear.x = ur, linear.y = vr (sign per body frame)"}
-    guidance/path:         {type: nav_msgs/msg/Path, qos: reliable+reliable_transient_local, note: "replaces the waypoints; frame per frame_id"}
+    guidance/path:         {type: nav_msgs/msg/Path, qos: reliable+reliable_transient_local, note: "replaces the waypoints; frame per frame_id; the transient-local reader is made once a latched writer is discovered"}
     /clock:                {type: rosgraph_msgs/msg/Clock, qos: best_effort, note: "only while use_sim_time is true (at start or set later)"}
   publishes:
     guidance/heading_ref:         {type: std_msgs/msg/Float64, qos: reliable, note: "psi_d rad (NED heading, or ENU yaw)"}

@@ -153,6 +153,28 @@ impl RosNode {
         create_subscription(&mut self.node, &topic, qos)
     }
 
+    /// Whether a transient-local ("latched") writer of `topic` has been
+    /// discovered. A transient-local reader is best made only then: Fast
+    /// DDS logs an "incompatible QoS ... DURABILITY" WARN on the side of a
+    /// volatile writer (rclpy's default) for every transient-local reader
+    /// it meets. On Zenoh durability never mismatches, so the answer is
+    /// always yes.
+    pub fn latched_writer_seen(&self, topic: &str) -> Result<bool, RosError> {
+        let topic = self.resolve_topic(topic)?;
+        Ok(match &self.context {
+            Context::Dds(c) => {
+                let dds_name = format!("rt{topic}");
+                c.domain_participant().discovered_writers().iter().any(|w| {
+                    let t = &w.publication_topic_data;
+                    t.topic_name == dds_name
+                        && t.durability == Some(rustdds::policy::Durability::TransientLocal)
+                })
+            }
+            #[cfg(feature = "zenoh")]
+            Context::Zenoh(_) => true,
+        })
+    }
+
     /// Current value of a parameter.
     pub fn param(&self, name: &str) -> Option<ParamValue> {
         self.params.get(name)

@@ -188,8 +188,10 @@ struct GuidanceIo {
     /// `guidance/path`, reliable volatile: rclpy's default publisher.
     path: Subscription<PathMsg>,
     /// `guidance/path`, reliable transient-local: a latched path published
-    /// before this node started.
-    path_latched: Subscription<PathMsg>,
+    /// before this node started. Made once a transient-local writer of the
+    /// path is discovered ([`RosNode::latched_writer_seen`]), so a default
+    /// rclpy publisher never meets a reader it cannot serve.
+    path_latched: std::sync::OnceLock<Subscription<PathMsg>>,
     heading_ref: Publisher<Float64>,
     surge_ref: Publisher<Float64>,
     heading_ref_stamped: Publisher<QuaternionStamped>,
@@ -264,8 +266,7 @@ impl GuidanceIo {
             pose,
             velocity: subscribe(node, topics::RELATIVE_VELOCITY)?,
             path: subscribe(node, topics::PATH)?,
-            path_latched: node
-                .create_subscription(topics::PATH.name, crate::ros::qos::latched_subscription())?,
+            path_latched: std::sync::OnceLock::new(),
             heading_ref: advertise(node, topics::HEADING_REF)?,
             surge_ref: advertise(node, topics::SURGE_REF)?,
             heading_ref_stamped: advertise(node, topics::HEADING_REF_STAMPED)?,
@@ -292,7 +293,6 @@ impl GuidanceIo {
         let rest: Vec<Box<dyn Send>> = vec![
             Box::new(self.velocity),
             Box::new(self.path),
-            Box::new(self.path_latched),
             Box::new(self.heading_ref),
             Box::new(self.surge_ref),
             Box::new(self.heading_ref_stamped),
@@ -305,7 +305,11 @@ impl GuidanceIo {
             Box::new(self.path_status),
             Box::new(self.diagnostics),
         ];
-        shutdown::drop_entities(pose.into_iter().chain(rest).collect()).await;
+        let latched = self
+            .path_latched
+            .into_inner()
+            .map(|s| Box::new(s) as Box<dyn Send>);
+        shutdown::drop_entities(pose.into_iter().chain(rest).chain(latched).collect()).await;
     }
 
     fn publish(&self, out: &AnyOutput, stamp: Time, frame: WorldFrame, names: &FrameNames) {
@@ -348,6 +352,67 @@ async fn next_of<S: futures::Stream + Unpin>(s: &mut Option<S>) -> Option<S::Ite
         None => std::future::pending().await,
     }
 }
+
+/// A `guidance/path` message, from either subscription: handed to the node
+/// logic, set through the parameters, acknowledged on `path_status`.
+fn take_path(
+    node: &mut RosNode,
+    core: &Mutex<GuidanceNode>,
+    io: &GuidanceIo,
+    fqn: &str,
+    limiter: &mut RateLimiter<LogKey>,
+    wall_s: f64,
+    msg: Result<(PathMsg, MessageInfo), ReadError>,
+) {
+    let Some(msg) = received(node, core, limiter, wall_s, Input::Path, msg) else {
+        return;
+    };
+    let change = {
+        let mut g = lock(core);
+        let world = g.config().default_world_frame;
+        g.path_change(
+            msg.header.stamp.to_nanos() as f64 * 1e-9,
+            convert::path_waypoints(&msg, world),
+        )
+    };
+    // (A path is taken in every lifecycle state: it is configuration.)
+    // Through the parameters, so that `waypoints` always shows the path in
+    // force.
+    let applied = change.and_then(|c| {
+        c.map_or(Ok(None), |c| {
+            node.set_params(&c).map(Some).map_err(|e| e.to_string())
+        })
+    });
+    let state = match applied {
+        Ok(None) => return,
+        Ok(Some(())) => {
+            node.log(
+                LogLevel::Info,
+                &format!(
+                    "new path with {} waypoints: the particle restarts at the first",
+                    msg.poses.len()
+                ),
+            );
+            convert::PathState::Accepted(msg.poses.len())
+        }
+        Err(e) => {
+            node.log(
+                LogLevel::Warn,
+                &format!("rejected path: {e}; keeping the old one"),
+            );
+            convert::PathState::Rejected(e.to_string())
+        }
+    };
+    published(
+        "path_status",
+        io.path_status
+            .publish(convert::path_status(fqn, Some(&msg), &state)),
+    );
+}
+
+/// How often the node looks for a latched writer of the path until it
+/// finds one.
+const LATCHED_CHECK_PERIOD: Duration = Duration::from_millis(250);
 
 /// How long the node lingers after the lifecycle's `shutdown` before it
 /// exits.
@@ -449,11 +514,10 @@ async fn guidance_loop(
         }
     }
     let mut velocity_stream = Box::pin(io.velocity.async_stream());
-    // Both path subscriptions as one stream.
-    let mut path_stream = Box::pin(futures::stream::select(
-        io.path.async_stream(),
-        io.path_latched.async_stream(),
-    ));
+    let mut path_stream = Box::pin(io.path.async_stream());
+    let mut latched_stream = None;
+    let mut latched_check = tokio::time::interval(LATCHED_CHECK_PERIOD);
+    let mut look_for_latched = true;
     let mut diag_timer = tokio::time::interval(Duration::from_secs(1));
     let mut watchdog_timer = tokio::time::interval(WATCHDOG_PERIOD);
     let mut last_level = Level::Ok;
@@ -547,27 +611,24 @@ async fn guidance_loop(
                 continue;
             }
             Some(msg) = path_stream.next() => {
-                let Some(msg) = received(node, core, &mut limiter, wall_s(), Input::Path, msg) else { continue };
-                let change = {
-                    let mut g = lock(core);
-                    let world = g.config().default_world_frame;
-                    g.path_change(msg.header.stamp.to_nanos() as f64 * 1e-9, convert::path_waypoints(&msg, world))
+                take_path(node, core, io, &fqn, &mut limiter, wall_s(), msg);
+                continue;
+            }
+            Some(msg) = next_of(&mut latched_stream) => {
+                take_path(node, core, io, &fqn, &mut limiter, wall_s(), msg);
+                continue;
+            }
+            _ = latched_check.tick(), if look_for_latched => {
+                let made = match node.latched_writer_seen(topics::PATH.name) {
+                    Ok(false) => continue,
+                    Ok(true) => node.create_subscription(topics::PATH.name, crate::ros::qos::latched_subscription()),
+                    Err(e) => Err(e),
                 };
-                // (A path is taken in every lifecycle state: it is configuration.)
-                // Through the parameters, so that `waypoints` always shows the
-                // path in force.
-                let state = match change.and_then(|c| c.map_or(Ok(None), |c| node.set_params(&c).map(Some).map_err(|e| e.to_string()))) {
-                    Ok(None) => continue,
-                    Ok(Some(())) => {
-                        node.log(LogLevel::Info, &format!("new path with {} waypoints: the particle restarts at the first", msg.poses.len()));
-                        convert::PathState::Accepted(msg.poses.len())
-                    }
-                    Err(e) => {
-                        node.log(LogLevel::Warn, &format!("rejected path: {e}; keeping the old one"));
-                        convert::PathState::Rejected(e.to_string())
-                    }
-                };
-                published("path_status", io.path_status.publish(convert::path_status(&fqn, Some(&msg), &state)));
+                look_for_latched = false;
+                match made {
+                    Ok(sub) => latched_stream = Some(Box::pin(io.path_latched.get_or_init(|| sub).async_stream())),
+                    Err(e) => node.log(LogLevel::Error, &format!("no latched path will be taken: {e}")),
+                }
                 continue;
             }
             _ = diag_timer.tick() => {

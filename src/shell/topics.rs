@@ -57,9 +57,9 @@ pub enum TopicQos {
     Reliable,
     /// Reliable transient-local keep-last 1 ("latched").
     Latched,
-    /// A command that must not be lost: two subscriptions, reliable
-    /// volatile (matches rclpy's default publisher) and reliable
-    /// transient-local (picks up a latched one published earlier).
+    /// A command that must not be lost: reliable volatile (matches rclpy's
+    /// default publisher), and reliable transient-local once a latched
+    /// writer is discovered (picks up one published earlier).
     Command,
 }
 
@@ -82,7 +82,8 @@ impl TopicQos {
             (Reliable, _) => qos::publisher(),
             (Latched, In) => qos::latched_subscription(),
             (Latched, Out) => qos::latched_publisher(),
-            // The volatile one; the shell adds the transient-local twin.
+            // The volatile one; the shell adds the transient-local one when a
+            // latched writer appears.
             (Command, _) => qos::publisher(),
         }
     }

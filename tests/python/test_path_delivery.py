@@ -6,6 +6,9 @@
   1 in 10 was).
 - A latched (transient-local) path published before the guidance node
   starts is picked up at start.
+- A default rclpy publisher of the path meets no reader it cannot serve:
+  no "incompatible QoS" event on its side (the node makes its
+  transient-local reader only once it discovers a latched writer).
 - Every path is acknowledged on the latched guidance/path_status, with
   the path's own stamp; a rejected one says why.
 """
@@ -23,6 +26,10 @@ from node_harness import (
 )
 
 DOMAIN = 53
+# Its own domain: the endpoints of the nodes stopped in this module's
+# other tests stay in rclpy's graph for a while (a transient-local reader
+# among them), and would be what the publisher meets.
+FRESH_DOMAIN = 57
 
 
 @pytest.fixture(scope="module")
@@ -112,4 +119,41 @@ def test_a_latched_path_published_before_the_node_starts_is_taken(session):
     finally:
         watch.destroy()
         session.node.destroy_publisher(pub)
+        assert guidance.stop() == 0, guidance.output()
+
+
+def test_a_default_rclpy_path_publisher_sees_no_incompatible_qos():
+    from diagnostic_msgs.msg import DiagnosticStatus
+    from nav_msgs.msg import Path
+    from rclpy.event_handler import PublisherEventCallbacks
+
+    incompatible = []
+    session = RosSession(FRESH_DOMAIN, "py_default_path_pub")
+    watch = StatusWatch(session)
+    guidance = start_guidance(FRESH_DOMAIN)
+    pub = None
+    try:
+        # rclpy's default handler logs the WARN on this event; count it instead.
+        callbacks = PublisherEventCallbacks(incompatible_qos=incompatible.append)
+        pub = session.node.create_publisher(Path, "/vessel/guidance/path", 10, event_callbacks=callbacks)
+        msg = make_path([(0.0, 0.0), (50.0, 50.0)], 400.0)
+        # Sent until acknowledged (the node takes a repeated path once).
+        status = None
+        for _ in range(40):
+            pub.publish(msg)
+            session.spin_for(0.25)
+            status = path_status_for(watch.got, msg.header.stamp)
+            if status is not None:
+                break
+        assert status is not None, [s.message for s in watch.got]
+        assert status.level == DiagnosticStatus.OK, status.message
+        # Several of the node's looks for a latched writer (every 0.25 s).
+        session.spin_for(2.0)
+        print(f"incompatible QoS events on a default publisher: {len(incompatible)}")
+        assert incompatible == []
+    finally:
+        watch.destroy()
+        if pub is not None:
+            session.node.destroy_publisher(pub)
+        session.close()
         assert guidance.stop() == 0, guidance.output()
