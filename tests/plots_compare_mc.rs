@@ -417,6 +417,55 @@ fn monte_carlo_on_the_otter_hull_converges_where_the_theory_holds() {
     assert_eq!(montecarlo::summarize(&cfg, &runs).converged, 8);
 }
 
+/// A run that does not converge says which assumption it broke: a current
+/// along the path at 0.85 Ut leaves the vessel 0.75 m/s through the water,
+/// `low_relative_speed`; a cross current of 3.5 m/s > M_theta is
+/// `theta_y_hat_at_bound`. A hull whose top speed (2.8 m/s) is below
+/// Ut = 3.5 m/s is found slow, and converges all the same: the particle
+/// waits for it (docs/EQUATIONS.md 10.1).
+#[test]
+fn monte_carlo_says_why_a_run_did_not_converge() {
+    use montecarlo::{FailureCause, McInput};
+    let along = |cfg: &McConfig, fraction_of_ut: f64, rel_deg: f64| {
+        let gamma = cfg.base.path().unwrap().gamma_p_rad(0).to_degrees();
+        let uc = fraction_of_ut * cfg.base.law_params().virtual_speed_m_s();
+        McInput {
+            current_speed_m_s: uc,
+            current_direction_deg: gamma + rel_deg,
+            direction_rel_path_deg: rel_deg,
+            theta_x_m_s: uc * rel_deg.to_radians().cos(),
+            theta_y_m_s: uc * rel_deg.to_radians().sin(),
+            start_north_m: cfg.base.start.north_m,
+            start_east_m: cfg.base.start.east_m,
+            start_heading_deg: cfg.base.start.heading_deg,
+        }
+    };
+    // The Otter asked for more than it makes.
+    let mut otter = Scenario::from_yaml(sim::OTTER_SCENARIO_YAML).unwrap();
+    otter.guidance.virtual_speed_m_s = 3.5;
+    otter.guidance.u_rd_max_m_s = None;
+    let cfg = McConfig {
+        runs: 1,
+        seed: 0,
+        base: otter,
+        ranges: small_study(1, 0).ranges,
+    };
+    let o = montecarlo::outcome_of(&cfg, &along(&cfg, 0.1, 180.0));
+    println!("Otter at Ut 3.5 m/s: {o:?}");
+    assert!(o.converged && o.hull_slow_late, "{o:?}");
+    assert!(o.current_velocity_error_m_s.unwrap() < 1e-3, "{o:?}");
+    // The paper's vessel with a strong following current, 100 s.
+    let mut cfg = small_study(1, 0);
+    cfg.base.duration_s = 100.0;
+    let o = montecarlo::outcome_of(&cfg, &along(&cfg, 0.85, 10.0));
+    println!("following current 0.85 Ut: {o:?}");
+    assert!(!o.converged && o.low_relative_speed, "{o:?}");
+    assert_eq!(o.failure(), Some(FailureCause::LowRelativeSpeed));
+    // Across the path, beyond M_theta = 2.5 m/s.
+    let o = montecarlo::outcome_of(&cfg, &along(&cfg, 0.7, 90.0));
+    assert_eq!(o.failure(), Some(FailureCause::ThetaYHatAtBound), "{o:?}");
+}
+
 /// `simulate` with a hull adds hull.png; `sideslip` writes its table and
 /// figure, paper first.
 #[test]

@@ -167,6 +167,15 @@ pub struct McOutcome {
     pub theta_y_hat_at_bound: bool,
     /// |alpha_y| sits at its saturation Delta v_max (eq. 27) at the end.
     pub alpha_y_saturated: bool,
+    /// The follow check found the hull slower than u_rd within the last
+    /// [`McRanges::hold_s`] of the run (docs/EQUATIONS.md 10.1).
+    pub hull_slow_late: bool,
+    /// The heading was more than `follow_heading_tol_rad` off psi_d
+    /// within the last [`McRanges::hold_s`] of the run.
+    pub heading_lag_late: bool,
+    /// The vessel's speed through the water, hypot(ur, vr), is below Ut / 2
+    /// at the end (a current along the final segment).
+    pub low_relative_speed: bool,
     /// The run stopped on this guidance error.
     pub error: Option<String>,
 }
@@ -183,7 +192,22 @@ pub enum FailureCause {
     /// alpha_y ends saturated (eq. 27): cancelling theta_y would need a
     /// crab angle beyond atan(v_max).
     AlphaYSaturated,
-    /// Still converging, or settled too late, within the run.
+    /// The hull did not make u_rd (eq. (38) assumes u_r = u_rd) within the
+    /// last `hold_s` of the run: Ut, plus what the along-track current
+    /// takes away, is above what the hull makes.
+    HullSlow,
+    /// The heading lagged psi_d (eq. (16) assumes psi = psi_d) within the
+    /// last `hold_s`: turns sharper than the hull turns, or a current the
+    /// crab angle cannot meet.
+    HeadingLag,
+    /// The vessel moves through the water at less than Ut / 2 at the end
+    /// (a current along the final segment): the rate of the cross-track
+    /// observer and of (16), k1 + Ur / sqrt(Delta^2 + e^2), falls with Ur,
+    /// so the run settles slower than it lasts. Not an assumption of
+    /// Theorem 1 broken, the margin of one (|theta_y| < Ur) thin.
+    LowRelativeSpeed,
+    /// None of the above: still converging, or settled too late, within
+    /// the run.
     NotSettled,
 }
 
@@ -194,9 +218,23 @@ impl FailureCause {
             FailureCause::Error => "error",
             FailureCause::ThetaYHatAtBound => "theta_y_hat_at_bound",
             FailureCause::AlphaYSaturated => "alpha_y_saturated",
+            FailureCause::HullSlow => "hull_slow",
+            FailureCause::HeadingLag => "heading_lag",
+            FailureCause::LowRelativeSpeed => "low_relative_speed",
             FailureCause::NotSettled => "not_settled",
         }
     }
+
+    /// Every cause, in the order they are checked.
+    pub const ALL: [FailureCause; 7] = [
+        FailureCause::Error,
+        FailureCause::ThetaYHatAtBound,
+        FailureCause::AlphaYSaturated,
+        FailureCause::HullSlow,
+        FailureCause::HeadingLag,
+        FailureCause::LowRelativeSpeed,
+        FailureCause::NotSettled,
+    ];
 }
 
 impl McOutcome {
@@ -210,6 +248,12 @@ impl McOutcome {
             Some(FailureCause::ThetaYHatAtBound)
         } else if self.alpha_y_saturated {
             Some(FailureCause::AlphaYSaturated)
+        } else if self.hull_slow_late {
+            Some(FailureCause::HullSlow)
+        } else if self.heading_lag_late {
+            Some(FailureCause::HeadingLag)
+        } else if self.low_relative_speed {
+            Some(FailureCause::LowRelativeSpeed)
         } else {
             Some(FailureCause::NotSettled)
         }
@@ -225,6 +269,12 @@ pub struct FailureCounts {
     pub theta_y_hat_at_bound: usize,
     /// [`FailureCause::AlphaYSaturated`].
     pub alpha_y_saturated: usize,
+    /// [`FailureCause::HullSlow`].
+    pub hull_slow: usize,
+    /// [`FailureCause::HeadingLag`].
+    pub heading_lag: usize,
+    /// [`FailureCause::LowRelativeSpeed`].
+    pub low_relative_speed: usize,
     /// [`FailureCause::NotSettled`].
     pub not_settled: usize,
 }
@@ -292,7 +342,11 @@ struct OutcomeBuilder {
     truth_speed: f64,
     theta_y_bound: Option<f64>,
     alpha_y_limit: Option<f64>,
+    virtual_speed_m_s: f64,
     position: SinceTime,
+    /// Last time the follow check found the hull slow / the heading off.
+    hull_slow_t_s: Option<f64>,
+    heading_off_t_s: Option<f64>,
     last: Option<Sample>,
 }
 
@@ -309,7 +363,10 @@ impl OutcomeBuilder {
             truth_speed: s.current.speed_m_s,
             theta_y_bound,
             alpha_y_limit,
+            virtual_speed_m_s: s.law_params().virtual_speed_m_s(),
             position: SinceTime::default(),
+            hull_slow_t_s: None,
+            heading_off_t_s: None,
             last: None,
         }
     }
@@ -317,6 +374,14 @@ impl OutcomeBuilder {
     fn push(&mut self, s: &Sample) {
         let e = s.out.errors;
         self.position.update(s.t_s, e.xe_m.hypot(e.ye_m) < 0.1);
+        if let Some(d) = s.out.adaptive() {
+            if d.following.hull_slow {
+                self.hull_slow_t_s = Some(s.t_s);
+            }
+            if d.following.heading_off {
+                self.heading_off_t_s = Some(s.t_s);
+            }
+        }
         self.last = Some(*s);
     }
 
@@ -331,12 +396,16 @@ impl OutcomeBuilder {
                 current_velocity_error_m_s: None,
                 theta_y_hat_at_bound: false,
                 alpha_y_saturated: false,
+                hull_slow_late: false,
+                heading_lag_late: false,
+                low_relative_speed: false,
                 error,
             };
         };
         let o = &s.out;
         let t = self.position.0.filter(|_| error.is_none());
         let near = |v: f64, limit: Option<f64>| limit.is_some_and(|l| v.abs() >= l * (1.0 - 1e-9));
+        let late = |t: Option<f64>| t.is_some_and(|t| t > duration_s - hold_s);
         McOutcome {
             converged: t.is_some_and(|t| t <= duration_s - hold_s + 1e-9),
             convergence_time_s: t,
@@ -352,6 +421,10 @@ impl OutcomeBuilder {
             alpha_y_saturated: o
                 .adaptive()
                 .is_some_and(|d| near(d.alpha_y_m, self.alpha_y_limit)),
+            hull_slow_late: late(self.hull_slow_t_s),
+            heading_lag_late: late(self.heading_off_t_s),
+            low_relative_speed: s.vessel.ur_m_s.hypot(s.vessel.vr_m_s)
+                < 0.5 * self.virtual_speed_m_s,
             error,
         }
     }
@@ -364,16 +437,23 @@ impl OutcomeBuilder {
 /// An invalid base path (the same for every run).
 pub fn run_one(cfg: &McConfig, index: usize) -> Result<McRun, SimError> {
     let input = sample_input(cfg, index)?;
-    let scenario = scenario_for(cfg, &input);
+    let outcome = outcome_of(cfg, &input);
+    Ok(McRun {
+        index,
+        input,
+        outcome,
+    })
+}
+
+/// The outcome of the study's base scenario with these inputs (one row of
+/// `runs.csv` reproduced, or a case of one's own).
+pub fn outcome_of(cfg: &McConfig, input: &McInput) -> McOutcome {
+    let scenario = scenario_for(cfg, input);
     let mut acc = OutcomeBuilder::new(&scenario);
     let error = sim::run_with(&scenario, |s| acc.push(s))
         .err()
         .map(|e| e.to_string());
-    Ok(McRun {
-        index,
-        input,
-        outcome: acc.finish(scenario.duration_s, cfg.ranges.hold_s, error),
-    })
+    acc.finish(scenario.duration_s, cfg.ranges.hold_s, error)
 }
 
 /// Runs the whole study on all cores; `on_done` is called once per finished
@@ -540,6 +620,9 @@ pub fn summarize(cfg: &McConfig, runs: &[McRun]) -> McSummary {
                     FailureCause::Error => c.error += 1,
                     FailureCause::ThetaYHatAtBound => c.theta_y_hat_at_bound += 1,
                     FailureCause::AlphaYSaturated => c.alpha_y_saturated += 1,
+                    FailureCause::HullSlow => c.hull_slow += 1,
+                    FailureCause::HeadingLag => c.heading_lag += 1,
+                    FailureCause::LowRelativeSpeed => c.low_relative_speed += 1,
                     FailureCause::NotSettled => c.not_settled += 1,
                 }
                 c

@@ -17,7 +17,7 @@ pub const COMPARISON_HEADER: &str = "law,final_xe,final_ye,rms_ye,time_ye_0p1m,c
 /// Header of `runs.csv`: inputs, then outcomes, one row per run in index
 /// order. Units: m/s, metres, degrees, seconds. Empty cells: no convergence
 /// time, or no current estimate for the law, or no error.
-pub const RUNS_HEADER: &str = "index,current_speed,current_direction_deg,current_direction_rel_path_deg,theta_x,theta_y,start_north,start_east,start_heading_deg,converged,convergence_time,final_xe,final_ye,current_speed_error,current_velocity_error,theta_y_hat_at_bound,alpha_y_saturated,failure,error";
+pub const RUNS_HEADER: &str = "index,current_speed,current_direction_deg,current_direction_rel_path_deg,theta_x,theta_y,start_north,start_east,start_heading_deg,converged,convergence_time,final_xe,final_ye,current_speed_error,current_velocity_error,theta_y_hat_at_bound,alpha_y_saturated,hull_slow_late,heading_lag_late,low_relative_speed,failure,error";
 
 fn cell(v: Option<f64>, digits: usize) -> String {
     v.map_or_else(String::new, |v| format!("{v:.digits$}"))
@@ -107,6 +107,9 @@ pub fn csv_row(r: &McRun) -> Vec<String> {
         opt(o.current_velocity_error_m_s),
         o.theta_y_hat_at_bound.to_string(),
         o.alpha_y_saturated.to_string(),
+        o.hull_slow_late.to_string(),
+        o.heading_lag_late.to_string(),
+        o.low_relative_speed.to_string(),
         o.failure()
             .map_or_else(String::new, |f| f.name().to_string()),
         o.error.clone().unwrap_or_default(),

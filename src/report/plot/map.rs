@@ -133,7 +133,7 @@ fn draw_map<DB: DrawingBackend>(
     }
     // Key: colour ramp of convergence time and the marks.
     let (kw, kh) = key.dim_in_pixel();
-    let (x0, y0, bar_h) = (20i32, 80i32, (kh as i32 - 330).max(100));
+    let (x0, y0, bar_h) = (20i32, 80i32, (kh as i32 - 410).max(100));
     key.draw(&Text::new("converged", (8, 30), (FONT, 15).into_font()))
         .msg()?;
     key.draw(&Text::new("after (s):", (8, 50), (FONT, 15).into_font()))
@@ -158,12 +158,16 @@ fn draw_map<DB: DrawingBackend>(
     let mut y = y0 + bar_h + 30;
     key.draw(&Text::new("failed:", (8, y - 8), (FONT, 15).into_font()))
         .msg()?;
-    for (cause, label) in [
-        (FailureCause::ThetaYHatAtBound, "θy est. at Mθ"),
-        (FailureCause::AlphaYSaturated, "αy saturated"),
-        (FailureCause::NotSettled, "not settled"),
-        (FailureCause::Error, "input error"),
-    ] {
+    for cause in FailureCause::ALL {
+        let label = match cause {
+            FailureCause::ThetaYHatAtBound => "θy est. at Mθ",
+            FailureCause::AlphaYSaturated => "αy saturated",
+            FailureCause::HullSlow => "hull slower than u_rd",
+            FailureCause::HeadingLag => "heading lags ψd",
+            FailureCause::LowRelativeSpeed => "Ur < Ut/2 at the end",
+            FailureCause::NotSettled => "not settled",
+            FailureCause::Error => "input error",
+        };
         y += 24;
         draw_mark(&key, cause, (x0 + 8, y))?;
         key.draw(&Text::new(label, (x0 + 22, y - 8), (FONT, 14).into_font()))
@@ -218,6 +222,15 @@ fn draw_mark<DB: DrawingBackend, CT: CoordTranslate>(
             .msg(),
         FailureCause::AlphaYSaturated => area
             .draw(&(mark + Cross::new((0, 0), 5, line_style(BLACK, 2))))
+            .msg(),
+        FailureCause::HullSlow => area
+            .draw(&(mark + TriangleMarker::new((0, 0), 6, BLUE_.filled())))
+            .msg(),
+        FailureCause::HeadingLag => area
+            .draw(&(mark + Circle::new((0, 0), 5, line_style(BLUE_, 2))))
+            .msg(),
+        FailureCause::LowRelativeSpeed => area
+            .draw(&(mark + TriangleMarker::new((0, 0), 6, PURPLE_.filled())))
             .msg(),
         FailureCause::NotSettled => area
             .draw(&(mark + TriangleMarker::new((0, 0), 6, ORANGE_.filled())))
