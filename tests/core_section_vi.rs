@@ -1,247 +1,58 @@
-//! Section VI of Lekkas & Fossen (2014) reproduced by the core, with the
-//! numbers the paper reports and the ones physics demands.
+//! The shipped Section VI scenario file is the paper's, as the core holds
+//! it (`adaptive_los_core::section_vi`; the reproduction of the paper's
+//! results is the core's own test, `crates/adaptive_los_core/tests/
+//! section_vi.rs`), and the offline simulator runs it bit for bit as the
+//! core's closed loop does.
 
-use adaptive_los::sim::{
-    self, analytic_steady_state, Sample, Scenario, SummaryBuilder, VesselKind,
-};
-use adaptive_los_core::{
-    AdaptiveDetail, AdaptiveLos, AdaptiveOutput, GuidanceError, GuidanceLaw, Measurement,
-    WaypointPath,
-};
-
-fn final_sample(scenario: &Scenario) -> Sample {
-    let mut last = None;
-    sim::run_with(scenario, |s| last = Some(*s)).expect("scenario runs");
-    last.expect("at least one sample")
-}
-
-fn section_vi(vessel: VesselKind) -> Scenario {
-    let mut s = Scenario::section_vi();
-    s.vessel = vessel;
-    s
-}
-
-#[test]
-fn analytic_steady_state_matches_the_paper() {
-    let s = Scenario::section_vi();
-    let gamma_p = s.path().unwrap().gamma_p_rad(0);
-    let (u, psi, beta) = analytic_steady_state(
-        gamma_p,
-        s.guidance.virtual_speed_m_s,
-        s.current.velocity_ned_m_s(),
-    );
-    // Paper: u_rd = 5.47 m/s, psi = 82.96 deg, beta = -9.66 deg.
-    assert!((u - 5.47).abs() < 0.005, "u = {u}");
-    assert!(
-        (psi.to_degrees() - 82.96).abs() < 0.01,
-        "psi = {}",
-        psi.to_degrees()
-    );
-    assert!(
-        (beta.to_degrees() + 9.66).abs() < 0.01,
-        "beta = {}",
-        beta.to_degrees()
-    );
-}
-
-#[test]
-fn ideal_vessel_reproduces_section_vi_at_250_s() {
-    let scenario = section_vi(VesselKind::Ideal);
-    let mut summary = SummaryBuilder::new(&scenario);
-    sim::run_with(&scenario, |s| summary.push(s)).unwrap();
-    let f = summary.finish().unwrap().final_values;
-    assert_eq!(f.t, 250.0);
-    assert!((f.u_rd - 5.47).abs() < 0.005, "u_rd = {}", f.u_rd);
-    assert!((f.psi_deg - 82.96).abs() < 0.01, "psi = {}", f.psi_deg);
-    assert!((f.beta_deg + 9.66).abs() < 0.01, "beta = {}", f.beta_deg);
-    assert!(
-        f.xe.abs() < 0.01 && f.ye.abs() < 0.01,
-        "xe = {}, ye = {}",
-        f.xe,
-        f.ye
-    );
-    assert!(
-        (f.current_speed_hat.unwrap() - 1.0).abs() < 0.002,
-        "Uc_hat = {}",
-        f.current_speed_hat.unwrap()
-    );
-    assert!(
-        (f.current_direction_hat_deg.unwrap() + 40.0).abs() < 0.1,
-        "beta_c_hat = {}",
-        f.current_direction_hat_deg.unwrap()
-    );
-
-    // And the simulated steady state is the analytic one, to much tighter
-    // tolerance than the paper's two decimals.
-    let gamma_p = scenario.path().unwrap().gamma_p_rad(0);
-    let (u, psi, beta) = analytic_steady_state(gamma_p, 5.0, scenario.current.velocity_ned_m_s());
-    assert!((f.u_rd - u).abs() < 1e-6);
-    assert!((f.psi_deg - psi.to_degrees()).abs() < 1e-5);
-    assert!((f.beta_deg - beta.to_degrees()).abs() < 1e-5);
-    // theta_x, theta_y of eq. (13).
-    let rel = (-40f64).to_radians() - gamma_p;
-    assert!((f.theta_x_hat.unwrap() - rel.cos()).abs() < 1e-6);
-    assert!((f.theta_y_hat.unwrap() - rel.sin()).abs() < 1e-6);
-}
-
-/// Autopilot lag (heading settles in ~10 s, yaw rate <= 10 deg/s, surge lag
-/// 2 s): the law still reaches the same steady state. Tolerances: u_rd 1 mm/s,
-/// psi 0.01 deg, errors 1 cm, Uc_hat 2 mm/s, beta_c_hat 0.1 deg.
-#[test]
-fn autopilot_vessel_reaches_the_same_steady_state() {
-    let ideal = final_sample(&section_vi(VesselKind::Ideal));
-    let scenario = section_vi(VesselKind::Autopilot);
-    let ap = final_sample(&scenario);
-    assert!((ap.out.u_rd_m_s - ideal.out.u_rd_m_s).abs() < 1e-3);
-    assert!(
-        (ap.vessel.heading_rad - ideal.vessel.heading_rad)
-            .to_degrees()
-            .abs()
-            < 0.01
-    );
-    assert!(ap.out.errors.xe_m.abs() < 0.01 && ap.out.errors.ye_m.abs() < 0.01);
-    assert!((ap.out.current().unwrap().speed_m_s - 1.0).abs() < 0.002);
-    assert!((ap.out.current().unwrap().direction_rad.to_degrees() + 40.0).abs() < 0.1);
-    // The autopilot really lagged: at t = 5 s its heading is far from psi_d.
-    let mut at5 = None;
-    sim::run_with(&scenario, |s| {
-        if (s.t_s - 5.0).abs() < 1e-9 {
-            at5 = Some(*s);
-        }
-    })
-    .unwrap();
-    let s5 = at5.unwrap();
-    assert!(
-        (s5.out.psi_d_rad - s5.vessel.heading_rad)
-            .abs()
-            .to_degrees()
-            > 5.0
-    );
-}
-
-/// The time step only changes how finely the loop is sampled, not where it
-/// settles: 1 ms and 0.5 s both reach the analytic steady state.
-#[test]
-fn time_steps_from_1_ms_to_half_a_second_converge_alike() {
-    for (dt, duration) in [(0.001, 150.0), (0.5, 250.0)] {
-        let mut s = section_vi(VesselKind::Ideal);
-        s.dt_s = dt;
-        s.duration_s = duration;
-        let f = final_sample(&s);
-        assert!(
-            (f.out.u_rd_m_s - 5.473_168_75).abs() < 1e-4,
-            "dt {dt}: {}",
-            f.out.u_rd_m_s
-        );
-        assert!(
-            f.out.errors.ye_m.abs() < 1e-3 && f.out.errors.xe_m.abs() < 1e-3,
-            "dt {dt}"
-        );
-        assert!(
-            (f.out.current().unwrap().speed_m_s - 1.0).abs() < 1e-3,
-            "dt {dt}"
-        );
-    }
-}
+use adaptive_los::sim::{self, Scenario};
+use adaptive_los_core::closed_loop;
+use adaptive_los_core::section_vi;
 
 #[test]
 fn shipped_scenario_file_is_section_vi() {
     let s = Scenario::section_vi();
+    let wp: Vec<[f64; 2]> = section_vi::WAYPOINTS_NED
+        .iter()
+        .map(|&(n, e)| [n, e])
+        .collect();
+    assert_eq!(s.waypoints_ned, wp);
     assert_eq!(s.waypoints_ned, vec![[0.0, 0.0], [60.0, 200.0]]);
     assert_eq!(
         (s.start.north_m, s.start.east_m, s.start.heading_deg),
         (-20.0, 10.0, 0.0)
     );
     assert_eq!((s.current.speed_m_s, s.current.direction_deg), (1.0, -40.0));
-    assert_eq!((s.duration_s, s.guidance.lookahead_m), (250.0, 50.0));
-    assert_eq!(s.guidance, adaptive_los_core::AdaptiveLosParams::default());
-}
-
-/// The paper's law wrapped so that it takes the trait's default
-/// `step_ideal` (trial with `preview`, then `step` at the solution), and
-/// records the surge every committed step was taken with.
-struct DefaultIdeal(AdaptiveLos, Vec<f64>);
-
-impl GuidanceLaw for DefaultIdeal {
-    type Detail = AdaptiveDetail;
-    fn name(&self) -> &'static str {
-        "adaptive"
-    }
-    fn step(&mut self, meas: &Measurement, dt_s: f64) -> Result<AdaptiveOutput, GuidanceError> {
-        self.1.push(meas.ur_m_s);
-        self.0.step(meas, dt_s)
-    }
-    fn preview(&self, meas: &Measurement, dt_s: f64) -> Result<AdaptiveOutput, GuidanceError> {
-        self.0.preview(meas, dt_s)
-    }
-    fn resume_at(&mut self, meas: &Measurement) -> Result<AdaptiveOutput, GuidanceError> {
-        self.0.resume_at(meas)
-    }
-    fn set_path(&mut self, path: WaypointPath) {
-        self.0.set_path(path);
-    }
-    fn reset(&mut self) {
-        self.0.reset();
-    }
-    fn path(&self) -> &WaypointPath {
-        self.0.path()
-    }
-}
-
-/// Remark 1's loop ur = u_rd(ur) is really closed at every step: the
-/// surge the law was stepped with (`DefaultIdeal` steps at the solution,
-/// which its `step` sees) equals the u_rd it returned to 1e-12 m/s, and
-/// the paper's law, which keeps its last trial instead of stepping again,
-/// follows the same trajectory.
-#[test]
-fn ideal_loop_is_closed_at_every_step_by_both_paths() {
-    let scenario = section_vi(VesselKind::Ideal);
-    let law = || AdaptiveLos::new(scenario.guidance, scenario.path().unwrap()).unwrap();
-    let mut fast = Vec::new();
-    sim::run_law_with(&scenario, &mut law(), |s| fast.push(*s)).unwrap();
-
-    let mut seen = DefaultIdeal(law(), Vec::new());
-    let mut slow = Vec::new();
-    sim::run_law_with(&scenario, &mut seen, |s| slow.push(*s)).unwrap();
-
-    assert_eq!(fast.len(), 25_001);
-    assert_eq!(seen.1.len(), slow.len());
-    let mut worst_loop = 0.0_f64;
-    let mut worst_path = 0.0_f64;
-    for ((f, s), ur) in fast.iter().zip(&slow).zip(&seen.1) {
-        worst_loop = worst_loop.max((s.out.u_rd_m_s - ur).abs());
-        worst_path = worst_path
-            .max((f.vessel.position_ned.x - s.vessel.position_ned.x).abs())
-            .max((f.vessel.position_ned.y - s.vessel.position_ned.y).abs())
-            .max((f.out.u_rd_m_s - s.out.u_rd_m_s).abs());
-    }
-    assert!(worst_loop < 1e-12, "|u_rd - ur| up to {worst_loop:e} m/s");
-    assert!(worst_path < 1e-9, "paths differ by up to {worst_path:e}");
-}
-
-/// The solver on a map of known slope (0.3 cos u): every solve meets the
-/// tolerance, and a smooth sequence of problems costs about two trials
-/// each (the extrapolated start and one Newton step), where plain
-/// fixed-point iteration from the previous solution would need about nine
-/// (|0.3|^9 * 1e-3 m/s of drift per step < 1e-12 m/s).
-#[test]
-fn ideal_surge_loop_solves_a_known_map() {
-    use adaptive_los_core::IdealSurgeLoop;
-    let mut surge = IdealSurgeLoop::new(5.0);
-    // u = a + 0.3 sin(u), with a drifting slowly, as u_rd does.
-    for k in 0..2000 {
-        let a = 5.0 + 0.5 * (-(k as f64) * 0.005).exp();
-        let (x, g) = surge
-            .solve(|x| Ok::<_, ()>((a + 0.3 * x.sin(), a + 0.3 * x.sin())))
-            .unwrap();
-        assert!(
-            (g - x).abs() < IdealSurgeLoop::TOL_M_S,
-            "step {k}: {x} -> {g}"
-        );
-    }
-    assert!(
-        surge.trials_per_solve() < 2.5,
-        "{} trials per solve",
-        surge.trials_per_solve()
+    assert_eq!(
+        (s.duration_s, s.dt_s),
+        (section_vi::DURATION_S, section_vi::DT_S)
     );
+    assert_eq!(s.guidance, section_vi::params());
+    assert_eq!(s.guidance, adaptive_los_core::AdaptiveLosParams::default());
+    assert_eq!(s.vessel().unwrap(), section_vi::vessel());
+}
+
+/// `sim::run_with` on the shipped file and the core's loop on the core's
+/// data give the same samples, to the bit.
+#[test]
+fn the_simulator_is_the_cores_closed_loop() {
+    let mut ours = Vec::new();
+    sim::run_with(&Scenario::section_vi(), |s| {
+        ours.push((s.t_s, s.vessel, s.out.u_rd_m_s, s.out.psi_d_rad))
+    })
+    .unwrap();
+    let mut law =
+        adaptive_los_core::AdaptiveLos::new(section_vi::params(), section_vi::path().unwrap())
+            .unwrap();
+    let mut vessel = section_vi::vessel();
+    let mut core = Vec::new();
+    closed_loop::run(
+        &mut law,
+        &mut vessel,
+        section_vi::DT_S,
+        section_vi::steps(),
+        |t, v, o| core.push((t, v.state, o.u_rd_m_s, o.psi_d_rad)),
+    )
+    .unwrap();
+    assert_eq!(ours.len(), 25_001);
+    assert!(ours == core, "the runs differ");
 }

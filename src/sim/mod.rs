@@ -7,15 +7,14 @@ mod run;
 mod scenario;
 mod summary;
 
+/// The core's (re-exported: the summaries and studies use them).
+pub use adaptive_los_core::closed_loop::{absolute_sideslip_rad, analytic_steady_state};
 pub use run::{run, run_law_with, run_with, Sample};
 pub use scenario::{
     hull_from_yaml, CurrentSpec, Scenario, StartPose, VesselKind, OTTER_HULL_YAML,
     OTTER_SCENARIO_YAML, SECTION_VI_YAML,
 };
-pub use summary::{
-    absolute_sideslip_rad, analytic_steady_state, ConvergenceTimes, Feasibility, FinalValues,
-    SinceTime, Summary, SummaryBuilder,
-};
+pub use summary::{ConvergenceTimes, Feasibility, FinalValues, SinceTime, Summary, SummaryBuilder};
 
 use adaptive_los_core::{GuidanceError, HullError};
 

@@ -1,8 +1,9 @@
 //! The closed loop of one scenario: law and vessel, step after step.
 
-use adaptive_los_core::interface::{GuidanceLaw, IdealSurgeLoop};
+use adaptive_los_core::closed_loop;
+use adaptive_los_core::interface::GuidanceLaw;
 use adaptive_los_core::vessel::hull::MAX_THRUSTERS;
-use adaptive_los_core::{AnyOutput, LawDetail, VesselMode, VesselState};
+use adaptive_los_core::{AnyOutput, LawDetail, VesselState};
 
 use super::{Scenario, SimError};
 
@@ -49,34 +50,15 @@ where
     F: FnMut(&Sample),
 {
     let mut vessel = scenario.vessel()?;
-    let dt = scenario.dt_s;
-    let steps = (scenario.duration_s / dt).round() as usize;
-    // Remark 1: the ideal vessel's surge is the law's own reference.
-    let mut surge = IdealSurgeLoop::new(vessel.state.ur_m_s);
-    for k in 0..=steps {
-        let meas = vessel.state.measurement();
-        let ideal = matches!(vessel.mode, VesselMode::Ideal);
-        let out = if ideal {
-            law.step_ideal(&meas, dt, &mut surge)?
-        } else {
-            law.step(&meas, dt)?
-        }
-        .map_detail(Into::into);
-        if ideal {
-            vessel.state.heading_rad = out.psi_d_rad;
-            vessel.state.ur_m_s = out.u_rd_m_s;
-            vessel.state.vr_m_s = 0.0;
-        }
+    let steps = (scenario.duration_s / scenario.dt_s).round() as usize;
+    closed_loop::run(law, &mut vessel, scenario.dt_s, steps, |t_s, v, out| {
         on_sample(&Sample {
-            t_s: k as f64 * dt,
-            vessel: vessel.state,
-            out,
-            thrust_n: vessel.thrust_n(),
+            t_s,
+            vessel: v.state,
+            out: out.map_detail(Into::into),
+            thrust_n: v.thrust_n(),
         });
-        if k < steps {
-            vessel.advance(out.psi_d_rad, out.u_rd_m_s, dt);
-        }
-    }
+    })?;
     Ok(())
 }
 

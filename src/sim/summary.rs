@@ -1,10 +1,9 @@
 //! What a run ends with: `summary.json`'s final values and convergence
-//! times, accumulated sample by sample, and the analytic steady state to
-//! compare them with.
+//! times, accumulated sample by sample (the analytic steady state to
+//! compare them with is the core's, `closed_loop::analytic_steady_state`).
 
-use adaptive_los_core::angle::wrap_to_pi;
-use adaptive_los_core::frames::VectorNed;
-use adaptive_los_core::{AdaptiveDetail, EstimateStatus, LawKind, VesselState};
+use adaptive_los_core::closed_loop::absolute_sideslip_rad;
+use adaptive_los_core::{AdaptiveDetail, EstimateStatus, LawKind};
 use serde::{Deserialize, Serialize};
 
 use super::{CurrentSpec, Sample, Scenario};
@@ -88,12 +87,6 @@ pub struct Feasibility {
     pub route_complete_t_s: Option<f64>,
     /// For a human: what happened and what it means.
     pub note: String,
-}
-
-/// Absolute sideslip beta = course - heading (radians, wrapped).
-pub fn absolute_sideslip_rad(state: &VesselState, current_ned_m_s: VectorNed) -> f64 {
-    let v = state.ground_velocity_ned(current_ned_m_s);
-    wrap_to_pi(v.y.atan2(v.x) - state.heading_rad)
 }
 
 /// Tracks "first time after which `cond` holds to the end".
@@ -251,19 +244,4 @@ impl SummaryBuilder {
             feasibility: adaptive.and_then(|a| self.feasibility(a)),
         })
     }
-}
-
-/// Steady state the law must reach on a straight segment: the ground
-/// velocity is Ut along gamma_p, so the water-relative velocity is
-/// Ut (cos gamma_p, sin gamma_p) - (Vx, Vy). Returns (speed through the
-/// water u_rd, heading psi, absolute sideslip beta), m/s and radians.
-pub fn analytic_steady_state(
-    gamma_p_rad: f64,
-    virtual_speed_m_s: f64,
-    current_ned_m_s: VectorNed,
-) -> (f64, f64, f64) {
-    let ground = virtual_speed_m_s * VectorNed::new(gamma_p_rad.cos(), gamma_p_rad.sin());
-    let water = ground - current_ned_m_s;
-    let psi = water.y.atan2(water.x);
-    (water.norm(), psi, wrap_to_pi(gamma_p_rad - psi))
 }

@@ -36,6 +36,7 @@
 //! laws by name); [`vessel`] beside the laws.
 
 pub mod angle;
+pub mod closed_loop;
 pub mod current;
 pub mod error;
 pub mod frames;
@@ -44,6 +45,7 @@ pub mod laws;
 pub mod math;
 pub mod path;
 pub mod registry;
+pub mod section_vi;
 pub mod vessel;
 
 pub use current::CurrentEstimate;

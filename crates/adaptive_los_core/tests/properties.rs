@@ -1,33 +1,50 @@
 //! Error-system properties of the law: Lyapunov decrease (21), the parameter
 //! projection of (18), segment switching, and robustness to any finite input.
 
-use adaptive_los::sim::{self, Scenario};
+use adaptive_los_core::closed_loop;
 use adaptive_los_core::math::project;
+use adaptive_los_core::section_vi;
 use adaptive_los_core::vessel::{Vessel, VesselMode, VesselState};
 use adaptive_los_core::{
-    AdaptiveLos, AdaptiveLosParams, GuidanceError, Measurement, PointNed, VectorNed, WaypointPath,
+    AdaptiveLos, AdaptiveLosParams, AdaptiveOutput, GuidanceError, Measurement, PointNed,
+    VectorNed, WaypointPath,
 };
 use proptest::prelude::*;
+
+/// The paper's law and vessel (Section VI) on `path`, for `duration_s` in
+/// steps of `dt_s`: `each(t_s, output)` at every step.
+fn paper_loop(
+    path: WaypointPath,
+    dt_s: f64,
+    duration_s: f64,
+    mut each: impl FnMut(f64, &AdaptiveOutput),
+) {
+    let mut law = AdaptiveLos::new(section_vi::params(), path).unwrap();
+    let mut vessel = section_vi::vessel();
+    let steps = (duration_s / dt_s).round() as usize;
+    closed_loop::run(&mut law, &mut vessel, dt_s, steps, |t_s, _, o| {
+        each(t_s, &o)
+    })
+    .unwrap();
+}
 
 /// V3 = ye_tilde^2 / 2 + theta_y_tilde^2 / (2 k2), eq. (21), is
 /// non-increasing along the closed loop while the projection is inactive.
 #[test]
 fn lyapunov_v3_never_increases_on_section_vi() {
-    let mut scenario = Scenario::section_vi();
-    scenario.dt_s = 0.001;
-    scenario.duration_s = 100.0;
-    let k2 = scenario.guidance.k2;
-    let bound = scenario.guidance.theta_y_bound_m_s;
-    let gamma_p = scenario.path().unwrap().gamma_p_rad(0);
+    let params = section_vi::params();
+    let k2 = params.k2;
+    let bound = params.theta_y_bound_m_s;
+    let gamma_p = section_vi::path().unwrap().gamma_p_rad(0);
     let theta_y = 1.0 * ((-40f64).to_radians() - gamma_p).sin();
     let mut prev: Option<f64> = None;
     let mut v0 = None;
     let mut worst_rise: f64 = 0.0;
     let mut samples = 0;
-    sim::run_with(&scenario, |s| {
-        let o = s.out.adaptive().unwrap().observer;
+    paper_loop(section_vi::path().unwrap(), 0.001, 100.0, |_, out| {
+        let o = out.detail.observer;
         assert!(o.theta_y_hat_m_s.abs() < bound, "projection became active");
-        let ye_tilde = s.out.errors.ye_m - o.ye_hat_m;
+        let ye_tilde = out.errors.ye_m - o.ye_hat_m;
         let th_tilde = theta_y - o.theta_y_hat_m_s;
         let v3 = 0.5 * ye_tilde * ye_tilde + th_tilde * th_tilde / (2.0 * k2);
         if let Some(p) = prev {
@@ -36,8 +53,7 @@ fn lyapunov_v3_never_increases_on_section_vi() {
         v0.get_or_insert(v3);
         prev = Some(v3);
         samples += 1;
-    })
-    .unwrap();
+    });
     let v0 = v0.unwrap();
     let v_end = prev.unwrap();
     // Starts at ye(0)^2 / 2 + theta_y^2 / (2 k2) and decays to (almost) zero.
@@ -114,54 +130,50 @@ fn non_hurwitz_gains_are_rejected_at_construction_and_at_runtime() {
 /// on every later segment.
 #[test]
 fn segment_switching_keeps_the_current_estimate_continuous() {
-    let mut scenario = Scenario::section_vi();
-    scenario.waypoints_ned = vec![
-        [0.0, 0.0],
-        [300.0, 1000.0],
-        [700.0, 1000.0],
-        [700.0, 1500.0],
-        [200.0, 1800.0],
-        [0.0, 1800.0],
-    ];
-    // 2727 m of path at Ut = 5 m/s, plus 40 s on the extension of the last leg.
-    scenario.duration_s = 585.0;
-    let mut prev: Option<sim::Sample> = None;
+    let path = WaypointPath::new(
+        [
+            (0.0, 0.0),
+            (300.0, 1000.0),
+            (700.0, 1000.0),
+            (700.0, 1500.0),
+            (200.0, 1800.0),
+            (0.0, 1800.0),
+        ]
+        .iter()
+        .map(|&(n, e)| PointNed::new(n, e))
+        .collect(),
+    )
+    .unwrap();
+    let mut prev: Option<AdaptiveOutput> = None;
     let mut switches = 0;
     let mut settled_on_segment = [false; 5];
-    sim::run_with(&scenario, |s| {
+    // 2727 m of path at Ut = 5 m/s, plus 40 s on the extension of the last leg.
+    paper_loop(path, section_vi::DT_S, 585.0, |t_s, o| {
+        let c = o.detail.current;
         if let Some(p) = prev {
-            if s.out.segment != p.out.segment {
+            if o.segment != p.segment {
                 switches += 1;
-                let d_speed =
-                    (s.out.current().unwrap().speed_m_s - p.out.current().unwrap().speed_m_s).abs();
-                let d_dir = (s.out.current().unwrap().direction_rad
-                    - p.out.current().unwrap().direction_rad)
+                let d_speed = (c.speed_m_s - p.detail.current.speed_m_s).abs();
+                let d_dir = (c.direction_rad - p.detail.current.direction_rad)
                     .to_degrees()
                     .abs();
                 // One 10 ms step of observer motion, no jump.
-                assert!(d_speed < 2e-3, "speed jumped by {d_speed} at t = {}", s.t_s);
-                assert!(
-                    d_dir < 0.2,
-                    "direction jumped by {d_dir} deg at t = {}",
-                    s.t_s
-                );
+                assert!(d_speed < 2e-3, "speed jumped by {d_speed} at t = {t_s}");
+                assert!(d_dir < 0.2, "direction jumped by {d_dir} deg at t = {t_s}");
             }
         }
-        if (s.out.current().unwrap().speed_m_s - 1.0).abs() < 5e-3
-            && (s.out.current().unwrap().direction_rad.to_degrees() + 40.0).abs() < 0.5
-        {
-            settled_on_segment[s.out.segment] = true;
+        if (c.speed_m_s - 1.0).abs() < 5e-3 && (c.direction_rad.to_degrees() + 40.0).abs() < 0.5 {
+            settled_on_segment[o.segment] = true;
         }
-        prev = Some(*s);
-    })
-    .unwrap();
+        prev = Some(*o);
+    });
     assert_eq!(switches, 4);
     assert!(
         settled_on_segment.iter().all(|&x| x),
         "{settled_on_segment:?}"
     );
     let last = prev.unwrap();
-    assert!(last.out.errors.ye_m.abs() < 0.01 && last.out.errors.xe_m.abs() < 0.01);
+    assert!(last.errors.ye_m.abs() < 0.01 && last.errors.xe_m.abs() < 0.01);
 }
 
 /// The corrected eq. (35): with a vessel that keeps a sway speed vr != 0
@@ -170,10 +182,9 @@ fn segment_switching_keeps_the_current_estimate_continuous() {
 /// along-track estimate would absorb the difference.
 #[test]
 fn sway_does_not_bias_the_current_estimate() {
-    let scenario = Scenario::section_vi();
-    let mut law = AdaptiveLos::new(scenario.guidance, scenario.path().unwrap()).unwrap();
-    let current = scenario.current.velocity_ned_m_s();
-    let mut state = scenario.vessel().expect("vessel").state;
+    let mut law = AdaptiveLos::new(section_vi::params(), section_vi::path().unwrap()).unwrap();
+    let current = section_vi::current_ned_m_s();
+    let mut state = section_vi::vessel().state;
     state.vr_m_s = 0.8;
     let dt = 0.01;
     let mut out = None;
@@ -321,7 +332,7 @@ fn ideal_run(
     current: VectorNed,
     dt_s: f64,
     steps: usize,
-    mut each: impl FnMut(&adaptive_los_core::AdaptiveOutput),
+    mut each: impl FnMut(&AdaptiveOutput),
 ) {
     for _ in 0..steps {
         let mut meas = state.measurement();
@@ -343,12 +354,11 @@ fn ideal_run(
 /// restarts there with nothing learned.
 #[test]
 fn resume_restarts_the_particle_beside_the_vessel_and_keeps_the_current() {
-    let scenario = Scenario::section_vi();
-    let path = scenario.path().unwrap();
-    let current = scenario.current.velocity_ned_m_s();
+    let path = section_vi::path().unwrap();
+    let current = section_vi::current_ned_m_s();
     let dt = 0.01;
-    let mut law = AdaptiveLos::new(scenario.guidance, path.clone()).unwrap();
-    let mut state = scenario.vessel().expect("vessel").state;
+    let mut law = AdaptiveLos::new(section_vi::params(), path.clone()).unwrap();
+    let mut state = section_vi::vessel().state;
     ideal_run(&mut law, &mut state, current, dt, 30_000, |_| {});
     let learned = law.current_estimate();
     assert!((learned.speed_m_s - 1.0).abs() < 1e-3);
@@ -364,7 +374,7 @@ fn resume_restarts_the_particle_beside_the_vessel_and_keeps_the_current() {
     state.ur_m_s = 2.0;
     let meas = state.measurement();
 
-    let mut cold = AdaptiveLos::new(scenario.guidance, path.clone()).unwrap();
+    let mut cold = AdaptiveLos::new(section_vi::params(), path.clone()).unwrap();
     let mut after_gap = law.clone();
     let resumed = law.resume_at(&meas).unwrap();
     // The particle sits abeam the vessel: no along-track error, the whole
