@@ -64,3 +64,20 @@ fn feed_at(
     node.on_velocity(vel(5.0, 0.0), now).unwrap();
     node.on_position(stamp, position, now)
 }
+
+/// A stop between the judgement and the publish (the process frozen
+/// mid-step): a step whose references are ready more than input_timeout_s
+/// of wall time after its position was judged fresh is not published, and
+/// counted late; within the timeout it goes out.
+#[test]
+fn references_delayed_past_the_timeout_are_not_published() {
+    let mut node = GuidanceNode::new(open_loop_config()).unwrap();
+    let timeout = node.config().input_timeout_s;
+    assert!(node.check_answer_delay(0.9 * timeout).is_ok());
+    let r = node.check_answer_delay(3.0);
+    assert!(
+        matches!(r, Err(NoStep::Rejected(ref d)) if d.reason == DropReason::Late && d.detail.contains("not published")),
+        "{r:?}"
+    );
+    assert_eq!(node.dropped(DropReason::Late), 1);
+}

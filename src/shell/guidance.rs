@@ -552,7 +552,9 @@ async fn guidance_loop(
             }
         }
         // One guidance step (or none) from the pose input of this mode.
-        let stepped: Option<(Result<AnyOutput, NoStep>, Time)>;
+        // The step, the position's stamp, and the wall time its age was
+        // judged at.
+        let stepped: Option<(Result<AnyOutput, NoStep>, Time, f64)>;
         tokio::select! {
             sig = signals.recv() => {
                 log::info!("{sig:?}: shutting down");
@@ -574,19 +576,19 @@ async fn guidance_loop(
             Some(msg) = next_of(&mut position_stream) => {
                 let Some(msg) = received(node, core, &mut limiter, wall_s(), Input::Position, msg) else { continue };
                 names.saw_world(&msg.header.frame_id);
-                let now = now_s(node);
-                stepped = Some((convert::feed_position(&mut lock(core), &msg, now), msg.header.stamp));
+                let (now, judged_s) = (now_s(node), wall_s());
+                stepped = Some((convert::feed_position(&mut lock(core), &msg, now), msg.header.stamp, judged_s));
             }
             Some(msg) = next_of(&mut odometry_stream) => {
                 let Some(msg) = received(node, core, &mut limiter, wall_s(), Input::Position, msg) else { continue };
                 names.saw_world(&msg.header.frame_id);
-                let now = now_s(node);
-                stepped = Some((convert::feed_odometry(&mut lock(core), &msg, now), msg.header.stamp));
+                let (now, judged_s) = (now_s(node), wall_s());
+                stepped = Some((convert::feed_odometry(&mut lock(core), &msg, now), msg.header.stamp, judged_s));
             }
             Some(msg) = next_of(&mut fix_stream) => {
                 let Some(msg) = received(node, core, &mut limiter, wall_s(), Input::Position, msg) else { continue };
-                let now = now_s(node);
-                stepped = Some((convert::feed_fix(&mut lock(core), &msg, now), msg.header.stamp));
+                let (now, judged_s) = (now_s(node), wall_s());
+                stepped = Some((convert::feed_fix(&mut lock(core), &msg, now), msg.header.stamp, judged_s));
             }
             Some(msg) = next_of(&mut heading_stream) => {
                 let Some(msg) = received(node, core, &mut limiter, wall_s(), Input::Heading, msg) else { continue };
@@ -663,11 +665,18 @@ async fn guidance_loop(
                 continue;
             }
         }
-        let Some((result, stamp)) = stepped else {
+        let Some((mut result, stamp, judged_s)) = stepped else {
             continue;
         };
         let (events, frame) = {
             let mut g = lock(core);
+            // Stopped between the judgement and now: the reference would
+            // answer a position as old as the stop.
+            if result.is_ok() {
+                if let Err(late) = g.check_answer_delay(wall_s() - judged_s) {
+                    result = Err(late);
+                }
+            }
             (g.take_events(), g.config().output_frame)
         };
         match &result {
@@ -729,13 +738,33 @@ fn received<M>(
             let now = now_s(node);
             let mut g = lock(core);
             g.on_clock(node.use_sim_time(), node.clock().sim_updates(), wall_s);
-            g.on_source(
+            let ours = g.on_source(
                 input,
                 info.publisher_gid().to_bytes16(),
                 info.sequence_number(),
                 now,
-            )
-            .then_some(m)
+            );
+            // How long the sample was on its way, on the two wall clocks
+            // (not every middleware gives a source timestamp).
+            let delay_s = info.source_timestamp().and_then(|sent| {
+                let now_ns = std::time::SystemTime::now()
+                    .duration_since(std::time::UNIX_EPOCH)
+                    .ok()?
+                    .as_nanos();
+                Some((i128::try_from(now_ns).ok()? - i128::from(sent.to_nanos())) as f64 * 1e-9)
+            });
+            match delay_s {
+                Some(d) if ours && input == Input::Position => match g.check_queued(d, wall_s, now)
+                {
+                    Ok(()) => Some(m),
+                    Err(no) => {
+                        drop(g);
+                        log_input(node, limiter, wall_s, &Err::<(), _>(no), Vec::new());
+                        None
+                    }
+                },
+                _ => ours.then_some(m),
+            }
         }
         Err(e) => {
             lock(core).on_receive_error(input);

@@ -240,10 +240,11 @@ def test_a_stopped_node_keeps_its_dds_side_and_its_state(loop, session, who, how
         ages = [c - t for c, t in answers if c > 0.0 and t > clock_at_stop + 0.1]
         stale = [a for a in ages if a >= 1.5]
         print(f"{who} {how}: {len(ages)} answers after the resume, {len(stale)} to positions older than 1.5 s (oldest {max(ages):.2f} s)")
-        # Known gap: a stale answer can still slip through right after the
-        # resume (seen once on Kilted, 27 s old); the newest answers are
-        # fresh and the backlog is counted as dropped.
-        assert ages and all(a < 1.5 for a in ages[-5:]), (ages, node.output()[-3000:])
+        # The positions stamped after the stop waited in the node's socket
+        # buffers and reader queues with the /clock of the same time (so
+        # the node's sim clock replays the stop too): their DDS source
+        # timestamps tell (QueueCheck), and none is answered.
+        assert ages and not stale, (ages, node.output()[-3000:])
         session.spin_until(
             lambda: int(diag_values(latest_guidance_diag(loop)).get("dropped_late", "0")) > 0,
             timeout=5.0,

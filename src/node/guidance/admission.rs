@@ -42,6 +42,93 @@ impl LateCheck {
     }
 }
 
+/// Did a position wait in a queue? Its transport delay, the receiving
+/// host's wall clock at receipt minus the writer's at send (the DDS source
+/// timestamp), is compared with the smallest delay seen, which holds the
+/// clock offset between the two hosts and the network's latency: one that
+/// exceeds it by more than `input_timeout_s` waited that long in a socket
+/// buffer or a reader queue (the process was stopped or starved), however
+/// the node clock was fed meanwhile (on sim time, `/clock` waits in the
+/// same buffers and replays the stop). Independent of every stamp and of
+/// the node clock.
+///
+/// A writer's clock stepped back (NTP) raises every delay alike: once the
+/// excess has lasted `input_timeout_s` of wall time on samples that keep
+/// arriving, it is the new offset, not a queue (a backlog drains in
+/// milliseconds).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct QueueCheck {
+    baseline_s: Option<f64>,
+    excess_since_wall_s: Option<f64>,
+}
+
+impl QueueCheck {
+    /// A sample with transport delay `delay_s`, received at `wall_s`:
+    /// `Some(excess)` when it waited in a queue and must not steer.
+    pub fn check(&mut self, delay_s: f64, wall_s: f64, timeout_s: f64) -> Option<f64> {
+        let base = *self.baseline_s.get_or_insert(delay_s);
+        if delay_s < base {
+            self.baseline_s = Some(delay_s);
+        }
+        let excess_s = delay_s - base;
+        if excess_s <= timeout_s {
+            self.excess_since_wall_s = None;
+            return None;
+        }
+        let since = *self.excess_since_wall_s.get_or_insert(wall_s);
+        if wall_s - since > timeout_s {
+            // A lasting offset: the writer's clock moved.
+            *self = Self {
+                baseline_s: Some(delay_s),
+                excess_since_wall_s: None,
+            };
+            return None;
+        }
+        Some(excess_s)
+    }
+
+    /// Forget the baseline (a new source).
+    pub fn reset(&mut self) {
+        *self = Self::default();
+    }
+}
+
+/// How fast the node clock runs against the wall clock (1 on wall time,
+/// the time scale of a simulation), measured over at least
+/// [`ClockRate::SPAN_S`] of wall time between positions taken.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ClockRate {
+    mark: Option<(f64, f64)>,
+    rate: Option<f64>,
+}
+
+impl ClockRate {
+    /// Wall time a measurement spans, s.
+    pub const SPAN_S: f64 = 1.0;
+
+    /// Node-clock seconds per wall second: 1 until measured, and within
+    /// [0.01, 1000].
+    pub fn rate(&self) -> f64 {
+        self.rate.unwrap_or(1.0).clamp(0.01, 1000.0)
+    }
+
+    /// A position taken at `wall_s`, node clock `now_s`.
+    pub fn note(&mut self, wall_s: f64, now_s: f64) {
+        match self.mark {
+            Some((w, n)) if wall_s - w >= Self::SPAN_S => {
+                let r = (now_s - n) / (wall_s - w);
+                // A clock that jumped (a restart, a bag looped) says nothing.
+                if r.is_finite() && r > 0.0 {
+                    self.rate = Some(r);
+                }
+                self.mark = Some((wall_s, now_s));
+            }
+            Some(_) => {}
+            None => self.mark = Some((wall_s, now_s)),
+        }
+    }
+}
+
 /// A surge sample this much (a fraction of max(|ur|, 1 m/s)) from the one
 /// in use waits for the next sample to confirm it.
 pub const SURGE_JUMP_FRACTION: f64 = 0.25;
@@ -157,6 +244,55 @@ impl GuidanceNode {
         Ok(r.value)
     }
 
+    /// A position that reached the node `delay_s` after its writer sent it
+    /// (wall clocks; received at `wall_s`, node clock `now_s`): refused if
+    /// it waited in a queue ([`QueueCheck`]) longer than `input_timeout_s`
+    /// of node-clock time, converted to wall time at the rate the node
+    /// clock has been running (10 on a 10x simulation).
+    ///
+    /// # Errors
+    /// [`NoStep::Rejected`] with [`DropReason::Late`], counted.
+    pub fn check_queued(&mut self, delay_s: f64, wall_s: f64, now_s: f64) -> Result<(), NoStep> {
+        let timeout_s = self.config.input_timeout_s;
+        let rate = self.clock_rate.rate();
+        match self.queue.check(delay_s, wall_s, timeout_s / rate) {
+            None => {
+                self.clock_rate.note(wall_s, now_s);
+                Ok(())
+            }
+            Some(waited_s) => Err(self.drop_input(Dropped {
+                input: Input::Position,
+                reason: DropReason::Late,
+                detail: format!(
+                    "it waited {waited_s:.2} s of wall time in a queue, {:.2} s on the node clock (more than input_timeout_s = {timeout_s} s)",
+                    waited_s * rate
+                ),
+            })),
+        }
+    }
+
+    /// A step judged fresh and then delayed `delay_s` of wall time before
+    /// its references could go out (the process was stopped or starved
+    /// between the two) is not published: its position is as old as the
+    /// delay. Its state change stands (the law stepped on a position that
+    /// was fresh when it was judged).
+    ///
+    /// # Errors
+    /// [`NoStep::Rejected`] with [`DropReason::Late`], counted.
+    pub fn check_answer_delay(&mut self, delay_s: f64) -> Result<(), NoStep> {
+        if delay_s <= self.config.input_timeout_s {
+            return Ok(());
+        }
+        Err(self.drop_input(Dropped {
+            input: Input::Position,
+            reason: DropReason::Late,
+            detail: format!(
+                "its references were ready {delay_s:.2} s of wall time after the position was judged fresh (more than input_timeout_s = {} s): not published",
+                self.config.input_timeout_s
+            ),
+        }))
+    }
+
     /// A position older than `input_timeout_s` on the node clock is not
     /// answered ([`LateCheck`]), nor any while the node's sim clock is
     /// behind after the node did not run; a stamp far back is judged by
@@ -256,5 +392,63 @@ mod tests {
             g.admit(ur(2.0), in_use),
             SurgeVerdict::UseAfterGlitch(ur(2.0))
         );
+    }
+
+    /// 20 Hz positions 2 ms on their way, from a host whose clock is an
+    /// hour ahead; the process stops for 3 s and then drains the 60 queued
+    /// in 60 ms: those that waited more than the 1 s timeout are refused,
+    /// the newest 20 (which waited less) and the live ones after are not.
+    #[test]
+    fn a_queue_after_a_stop_is_refused_and_an_offset_is_not() {
+        let mut q = QueueCheck::default();
+        let offset = -3600.0;
+        let mut wall = 0.0;
+        for _ in 0..100 {
+            wall += 0.05;
+            assert_eq!(q.check(offset + 0.002, wall, 1.0), None);
+        }
+        let stop_end = wall + 3.0;
+        let mut refused = 0;
+        for k in 0..60 {
+            let sent = wall + 0.05 * (k + 1) as f64;
+            let received = stop_end + 0.001 * k as f64;
+            if q.check(offset + received - sent, received, 1.0).is_some() {
+                refused += 1;
+            }
+        }
+        assert_eq!(refused, 40);
+        assert_eq!(q.check(offset + 0.002, stop_end + 0.1, 1.0), None);
+    }
+
+    /// The writer's clock steps 10 s back: refused for the timeout's worth
+    /// of wall time (1 s, 20 positions at 20 Hz), then the new offset.
+    #[test]
+    fn a_writer_clock_step_is_refused_for_the_timeout_then_taken() {
+        let mut q = QueueCheck::default();
+        for k in 0..20 {
+            assert_eq!(q.check(0.002, 0.05 * k as f64, 1.0), None);
+        }
+        let refused = (20..80)
+            .filter(|&k| q.check(10.002, 0.05 * k as f64, 1.0).is_some())
+            .count();
+        assert_eq!(refused, 21);
+        assert_eq!(q.check(10.002, 4.0, 1.0), None);
+    }
+
+    /// The node clock's rate: 1 until a second of wall time has passed,
+    /// then the slope (10 on a 10x simulation); a jump back is ignored.
+    #[test]
+    fn the_clock_rate_is_measured_over_a_second() {
+        let mut r = ClockRate::default();
+        for k in 0..=40 {
+            let wall = 0.05 * k as f64;
+            r.note(wall, 100.0 + 10.0 * wall);
+            if wall < ClockRate::SPAN_S {
+                assert_eq!(r.rate(), 1.0);
+            }
+        }
+        assert!((r.rate() - 10.0).abs() < 1e-9, "{}", r.rate());
+        r.note(5.0, 0.0);
+        assert!((r.rate() - 10.0).abs() < 1e-9);
     }
 }

@@ -29,7 +29,7 @@ use adaptive_los_core::{
 };
 
 use crate::param::{ParamError, ParamTable, ParamValue};
-use admission::{LateCheck, SurgeGlitch, SurgeVerdict};
+use admission::{ClockRate, LateCheck, QueueCheck, SurgeGlitch, SurgeVerdict};
 use diagnostics::Counters;
 use inputs::{Received, StampVerdict, Stamped, SuspectRun};
 use mission::particle_faster_than_hull;
@@ -88,6 +88,9 @@ pub struct GuidanceNode {
     stamp_lags_s: [Option<f64>; Input::ALL.len()],
     /// Positions answered long after their stamp.
     late: LateCheck,
+    /// Positions that waited in a queue, and the node clock's rate.
+    queue: QueueCheck,
+    clock_rate: ClockRate,
     /// Lone surge glitches.
     surge: SurgeGlitch,
     /// With sim time, after the node did not run for a while: the
@@ -152,6 +155,8 @@ impl GuidanceNode {
             steps_at_last_report: (0, 0.0),
             water: WaterCheck::default(),
             late: LateCheck::default(),
+            queue: QueueCheck::default(),
+            clock_rate: ClockRate::default(),
             surge: SurgeGlitch::default(),
             clock_behind: None,
             hull_slow_since_s: None,
@@ -494,6 +499,7 @@ impl GuidanceNode {
                     self.counters.restarts += 1;
                     self.reset_law();
                     self.late.reset();
+                    self.queue.reset();
                     self.law_started = false;
                     self.last_step = None;
                     self.water.reset();
