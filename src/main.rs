@@ -22,7 +22,7 @@ use clap::{Args, Parser, Subcommand};
 
 /// `--law`: the core's names, parsed by the core.
 fn law_parser() -> impl TypedValueParser<Value = LawKind> {
-    PossibleValuesParser::new(LawKind::ALL.map(LawKind::name)).try_map(|s| s.parse::<LawKind>())
+    PossibleValuesParser::new(LawKind::NAMES).try_map(|s| s.parse::<LawKind>())
 }
 
 /// `--vessel`: the simulator's names, parsed by the simulator.

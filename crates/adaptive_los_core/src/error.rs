@@ -64,7 +64,7 @@ pub enum GuidanceError {
         max_s: f64,
     },
     /// A guidance law name that is not `adaptive`, `los`, `ilos` or `alos`.
-    #[error("unknown guidance law `{0}`: expected adaptive, los, ilos or alos")]
+    #[error("unknown guidance law `{0}`: expected one of {names}", names = crate::LawKind::NAMES.join(", "))]
     UnknownLaw(String),
 }
 

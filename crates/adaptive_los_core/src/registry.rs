@@ -46,8 +46,17 @@ impl LawKind {
         LawKind::Alos,
     ];
 
+    /// The lowercase names of [`LawKind::ALL`], in its order: the one
+    /// list of law names (parameter choices, `--law`, error messages).
+    pub const NAMES: [&'static str; 4] = [
+        Self::ALL[0].name(),
+        Self::ALL[1].name(),
+        Self::ALL[2].name(),
+        Self::ALL[3].name(),
+    ];
+
     /// The lowercase name.
-    pub fn name(self) -> &'static str {
+    pub const fn name(self) -> &'static str {
         match self {
             LawKind::Adaptive => "adaptive",
             LawKind::Los => "los",
@@ -366,7 +375,12 @@ mod tests {
             assert_eq!(k.to_string(), k.name());
         }
         assert_eq!(" ILOS ".parse::<LawKind>().unwrap(), LawKind::Ilos);
-        assert!("pid".parse::<LawKind>().is_err());
+        assert_eq!(LawKind::NAMES, LawKind::ALL.map(LawKind::name));
+        let e = "pid".parse::<LawKind>().unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "unknown guidance law `pid`: expected one of adaptive, los, ilos, alos"
+        );
     }
 
     #[test]

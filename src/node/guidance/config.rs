@@ -176,7 +176,7 @@ static SPECS: &[ParamSpec<GuidanceConfig>] = &[
             read_only: false,
             section: None,
             slot: Slot::Choice {
-                choices: &["adaptive", "los", "ilos", "alos"],
+                choices: &LawKind::NAMES,
                 get: |c| c.law_kind.to_string(),
                 set: |c, s| {
                     c.law_kind = s.parse()?;
