@@ -13,6 +13,17 @@
 use adaptive_los_core::PointNed;
 use geographiclib_rs::{DirectGeodesic, Geodesic, InverseGeodesic};
 
+/// A latitude or longitude that is not a place on WGS84.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum GeodesyError {
+    /// Not finite, or outside [-90, 90].
+    #[error("latitude {0} deg is not in [-90, 90]")]
+    Latitude(f64),
+    /// Not finite, or outside [-180, 180].
+    #[error("longitude {0} deg is not in [-180, 180]")]
+    Longitude(f64),
+}
+
 /// The origin of the local NED plane.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Datum {
@@ -24,7 +35,10 @@ pub struct Datum {
 
 impl Datum {
     /// A datum, if the angles are finite and in range.
-    pub fn new(latitude_deg: f64, longitude_deg: f64) -> Result<Datum, String> {
+    ///
+    /// # Errors
+    /// See [`check_lat_lon`].
+    pub fn new(latitude_deg: f64, longitude_deg: f64) -> Result<Datum, GeodesyError> {
         check_lat_lon(latitude_deg, longitude_deg)?;
         Ok(Datum {
             latitude_deg,
@@ -55,14 +69,15 @@ impl Datum {
 }
 
 /// Latitude in [-90, 90] and longitude in [-180, 180] degrees, both finite.
-pub fn check_lat_lon(latitude_deg: f64, longitude_deg: f64) -> Result<(), String> {
+///
+/// # Errors
+/// The first of the two that is not.
+pub fn check_lat_lon(latitude_deg: f64, longitude_deg: f64) -> Result<(), GeodesyError> {
     if !(latitude_deg.is_finite() && latitude_deg.abs() <= 90.0) {
-        return Err(format!("latitude {latitude_deg} deg is not in [-90, 90]"));
+        return Err(GeodesyError::Latitude(latitude_deg));
     }
     if !(longitude_deg.is_finite() && longitude_deg.abs() <= 180.0) {
-        return Err(format!(
-            "longitude {longitude_deg} deg is not in [-180, 180]"
-        ));
+        return Err(GeodesyError::Longitude(longitude_deg));
     }
     Ok(())
 }

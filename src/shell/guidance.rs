@@ -644,6 +644,10 @@ async fn guidance_loop(
                     g.report(now)
                 };
                 report.values.push((
+                    "publish_failures".to_string(),
+                    super::PUBLISH_FAILURES.load(std::sync::atomic::Ordering::Relaxed).to_string(),
+                ));
+                report.values.push((
                     "upstream_log_lines_suppressed".to_string(),
                     super::cli::UPSTREAM_SUPPRESSED.load(std::sync::atomic::Ordering::Relaxed).to_string(),
                 ));

@@ -243,10 +243,35 @@ fn runtime() -> Result<tokio::runtime::Runtime, NodeError> {
     Ok(crate::ros::middleware::tokio_runtime()?)
 }
 
-/// Logs a publish failure; publishing never stops the loop.
-fn published<E: std::fmt::Display>(topic: &str, r: Result<(), E>) {
-    if let Err(e) = r {
-        log::warn!("publish on {topic} failed: {e}");
+/// Failed publishes since start, every topic (the guidance diagnostics
+/// report it as `publish_failures`).
+pub static PUBLISH_FAILURES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+/// Seconds between two WARNs of failed publishes on one topic.
+const PUBLISH_LOG_PERIOD_S: f64 = 5.0;
+
+/// Counts a publish failure and WARNs at most once per
+/// [`PUBLISH_LOG_PERIOD_S`] per topic, with the number held back, as the
+/// other repeated WARNs; publishing never stops the loop.
+fn published<E: std::fmt::Display>(topic: &'static str, r: Result<(), E>) {
+    use crate::node::rate_limit::{RateLimiter, Verdict};
+    use std::sync::{Mutex, OnceLock};
+    static LIMITER: OnceLock<(std::time::Instant, Mutex<RateLimiter<&'static str>>)> =
+        OnceLock::new();
+    let Err(e) = r else { return };
+    PUBLISH_FAILURES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let (start, limiter) = LIMITER.get_or_init(|| {
+        (
+            std::time::Instant::now(),
+            Mutex::new(RateLimiter::new(PUBLISH_LOG_PERIOD_S)),
+        )
+    });
+    let verdict = limiter
+        .lock()
+        .map(|mut l| l.check(topic, start.elapsed().as_secs_f64()))
+        .unwrap_or(Verdict::Write { suppressed: 0 });
+    if verdict != Verdict::Suppress {
+        log::warn!("publish on {topic} failed: {e}{}", verdict.suffix());
     }
 }
 
