@@ -85,27 +85,16 @@ async fn run_guidance(
     config: GuidanceConfig,
     core: Arc<Mutex<GuidanceNode>>,
 ) -> Result<(), NodeError> {
-    let mut signals = shutdown::ShutdownSignals::install()?;
-    let mut life = DdsLife::First(args.clone());
-    loop {
-        // Each life builds the whole DDS side again from what the node
-        // holds now: parameters as set at run time, lifecycle state, and
-        // the law state, which never leaves `core`.
-        let config_now = match life {
-            DdsLife::First(_) => config.clone(),
-            DdsLife::Rebuilt(_) => lock(&core).config().clone(),
-        };
-        match run_dds_life(&life, &config_now, &core, &mut signals).await? {
-            LifeEnd::Exit => return Ok(()),
-            LifeEnd::DdsDied(health) => {
-                log::error!(
-                    "DDS stopped ({health:?}: a RustDDS thread left its loop: a poll error or a panic); rebuilding the DDS side, law state kept"
-                );
-                lock(&core).note_dds_rebuild();
-                life = DdsLife::rebuilt(&args);
-            }
-        }
-    }
+    super::run_lives(
+        &args,
+        config,
+        &core,
+        "law state",
+        |g| g.config().clone(),
+        GuidanceNode::note_dds_rebuild,
+        async |life, config, signals| run_dds_life(life, config, &core, signals).await,
+    )
+    .await
 }
 
 /// The lifecycle state of the node's activation.

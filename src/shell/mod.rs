@@ -193,6 +193,45 @@ async fn context_or_signal(
     }
 }
 
+/// The lives of a node's DDS side, until one exits: `life` runs one, the
+/// first on `config` and the command line, each later one on what the
+/// node holds now (`config_of`: parameters as set at run time; the
+/// lifecycle state and the node's own state never leave `core`). A life
+/// whose DDS side died (a RustDDS thread left its loop) is logged with
+/// what was `kept`, told to the node (`on_died`), and followed by another.
+pub(crate) async fn run_lives<N, C: Clone>(
+    args: &RosArgs,
+    config: C,
+    core: &Mutex<N>,
+    kept: &str,
+    config_of: impl Fn(&N) -> C,
+    on_died: impl Fn(&mut N),
+    mut life: impl AsyncFnMut(
+        &DdsLife,
+        &C,
+        &mut crate::ros::shutdown::ShutdownSignals,
+    ) -> Result<LifeEnd, NodeError>,
+) -> Result<(), NodeError> {
+    let mut signals = crate::ros::shutdown::ShutdownSignals::install()?;
+    let mut this = DdsLife::First(args.clone());
+    loop {
+        let config_now = match this {
+            DdsLife::First(_) => config.clone(),
+            DdsLife::Rebuilt(_) => config_of(&lock(core)),
+        };
+        match life(&this, &config_now, &mut signals).await? {
+            LifeEnd::Exit => return Ok(()),
+            LifeEnd::DdsDied(health) => {
+                log::error!(
+                    "DDS stopped ({health:?}: a RustDDS thread left its loop: a poll error or a panic); rebuilding the DDS side, {kept} kept"
+                );
+                on_died(&mut lock(core));
+                this = DdsLife::rebuilt(args);
+            }
+        }
+    }
+}
+
 /// Which DDS side a life builds.
 pub(crate) enum DdsLife {
     /// The start: autostart applies.

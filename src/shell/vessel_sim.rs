@@ -74,25 +74,17 @@ async fn run_sim(
     config: SimConfig,
     core: Arc<Mutex<SimNode>>,
 ) -> Result<(), NodeError> {
-    let mut signals = shutdown::ShutdownSignals::install()?;
-    let mut life = DdsLife::First(args.clone());
-    loop {
-        // As the guidance node: a DDS side that died is built again; the
-        // vessel, its clock and the parameters set at run time stay.
-        let config_now = match life {
-            DdsLife::First(_) => config.clone(),
-            DdsLife::Rebuilt(_) => lock(&core).config().clone(),
-        };
-        match run_dds_life(&life, &config_now, &core, &mut signals).await? {
-            LifeEnd::Exit => return Ok(()),
-            LifeEnd::DdsDied(health) => {
-                log::error!(
-                    "DDS stopped ({health:?}: a RustDDS thread left its loop: a poll error or a panic); rebuilding the DDS side, the vessel kept"
-                );
-                life = DdsLife::rebuilt(&args);
-            }
-        }
-    }
+    // The vessel, its clock and the parameters set at run time stay.
+    super::run_lives(
+        &args,
+        config,
+        &core,
+        "the vessel",
+        |n| n.config().clone(),
+        |_| {},
+        async |life, config, signals| run_dds_life(life, config, &core, signals).await,
+    )
+    .await
 }
 
 async fn run_dds_life(
