@@ -29,22 +29,10 @@ pub const DURATION_S: f64 = 250.0;
 /// The law's constants: Delta = 50 m, Ut = 5 m/s, kx = 0.5, k1 = 10,
 /// k2 = 0.8, k3 = 10, k4 = 1; the design constants the paper leaves open
 /// (M_theta = 2.5 m/s, v_max = 1, s_max = 0.99, sigma = 1e-3 m/s) never
-/// act in this scenario. No surge limit, the route continues.
+/// act in this scenario. No surge limit, the route continues. These are
+/// [`AdaptiveLosParams::default`]'s, which the paper's values define.
 pub fn params() -> AdaptiveLosParams {
-    AdaptiveLosParams {
-        lookahead_m: 50.0,
-        virtual_speed_m_s: 5.0,
-        kx: 0.5,
-        k1: 10.0,
-        k2: 0.8,
-        k3: 10.0,
-        k4: 1.0,
-        theta_y_bound_m_s: 2.5,
-        alpha_sat: 1.0,
-        s_max: 0.99,
-        epsilon_m_s: 1e-3,
-        ..AdaptiveLosParams::default()
-    }
+    AdaptiveLosParams::default()
 }
 
 /// The path of [`WAYPOINTS_NED`].
