@@ -146,6 +146,24 @@ impl Context {
             Context::Zenoh(_) => Rmw::Zenoh,
         }
     }
+
+    /// Whether a transient-local writer of `topic` (absolute) is in the
+    /// participant's discovery data (see [`super::RosNode::latched_writer_seen`]);
+    /// always on Zenoh, where durability cannot mismatch.
+    pub fn latched_writer_seen(&self, topic: &str) -> bool {
+        match self {
+            Context::Dds(c) => {
+                let dds_name = format!("rt{topic}");
+                c.domain_participant().discovered_writers().iter().any(|w| {
+                    let t = &w.publication_topic_data;
+                    t.topic_name == dds_name
+                        && t.durability == Some(rustdds::policy::Durability::TransientLocal)
+                })
+            }
+            #[cfg(feature = "zenoh")]
+            Context::Zenoh(_) => true,
+        }
+    }
 }
 
 /// A node of either backend.

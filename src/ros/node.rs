@@ -160,19 +160,9 @@ impl RosNode {
     /// it meets. On Zenoh durability never mismatches, so the answer is
     /// always yes.
     pub fn latched_writer_seen(&self, topic: &str) -> Result<bool, RosError> {
-        let topic = self.resolve_topic(topic)?;
-        Ok(match &self.context {
-            Context::Dds(c) => {
-                let dds_name = format!("rt{topic}");
-                c.domain_participant().discovered_writers().iter().any(|w| {
-                    let t = &w.publication_topic_data;
-                    t.topic_name == dds_name
-                        && t.durability == Some(rustdds::policy::Durability::TransientLocal)
-                })
-            }
-            #[cfg(feature = "zenoh")]
-            Context::Zenoh(_) => true,
-        })
+        Ok(self
+            .context
+            .latched_writer_seen(&self.resolve_topic(topic)?))
     }
 
     /// Current value of a parameter.

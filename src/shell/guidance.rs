@@ -12,15 +12,16 @@ use futures::StreamExt;
 use ros2_client::ros2::LogLevel;
 
 use super::cli::NodeHelp;
+use super::frame_names::FrameNames;
+use super::input_log::{log_input, ros_level, LogKey};
 use super::topics::{self, advertise, subscribe};
 use super::{
     build_node, context_or_signal, convert, lock, now_s, prepare, published, runtime, DdsLife,
     LifeEnd, NodeError, GUIDANCE_NODE_NAME, WATCHDOG_PERIOD,
 };
-use crate::node::frames::{BodyFrame, WorldFrame};
+use crate::node::frames::WorldFrame;
 use crate::node::guidance::{
-    Activation, DropReason, GuidanceConfig, GuidanceNode, Input, Mission, NoStep, NodeEvent,
-    PoseInput,
+    Activation, GuidanceConfig, GuidanceNode, Input, Mission, NoStep, NodeEvent, PoseInput,
 };
 use crate::node::rate_limit::{RateLimiter, Verdict};
 use crate::node::Level;
@@ -194,50 +195,6 @@ struct GuidanceIo {
     diagnostics: Publisher<DiagnosticArray>,
 }
 
-/// The frame names the outputs carry: the inputs' own names when they use
-/// the output convention, else `ned`/`map` and `base_link_frd`/`base_link`.
-#[derive(Debug, Default)]
-struct FrameNames {
-    world: String,
-    body: String,
-}
-
-impl FrameNames {
-    fn world_id(&self, frame: WorldFrame) -> &str {
-        if !self.world.is_empty() && WorldFrame::of(&self.world, frame) == frame {
-            &self.world
-        } else {
-            frame.default_id()
-        }
-    }
-
-    fn body_id(&self, frame: WorldFrame) -> &str {
-        let wanted = match frame {
-            WorldFrame::Ned => BodyFrame::Frd,
-            WorldFrame::Enu => BodyFrame::Flu,
-        };
-        if !self.body.is_empty() && BodyFrame::of(&self.body, wanted) == wanted {
-            &self.body
-        } else if wanted == BodyFrame::Frd {
-            "base_link_frd"
-        } else {
-            "base_link"
-        }
-    }
-
-    fn saw_world(&mut self, id: &str) {
-        if !id.is_empty() && self.world != id {
-            self.world = id.to_string();
-        }
-    }
-
-    fn saw_body(&mut self, id: &str) {
-        if !id.is_empty() && self.body != id {
-            self.body = id.to_string();
-        }
-    }
-}
-
 impl GuidanceIo {
     fn new(node: &mut RosNode, pose_input: PoseInput) -> Result<Self, RosError> {
         let pose = match pose_input {
@@ -409,68 +366,6 @@ const FINAL_LINGER: Duration = Duration::from_millis(200);
 
 /// Seconds between two `/rosout` lines of one kind of dropped message.
 pub const DROP_LOG_PERIOD_S: f64 = 5.0;
-
-/// What a `/rosout` line of the guidance node is about, for rate limiting.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum LogKey {
-    Dropped(Input, DropReason),
-    ReceiveError(Input),
-    Event(u8),
-}
-
-fn event_key(e: &NodeEvent) -> LogKey {
-    LogKey::Event(match e {
-        NodeEvent::SourceRestarted { .. } => 0,
-        NodeEvent::ResumedAfterGap { .. } => 1,
-        NodeEvent::Internal(_) => 2,
-        NodeEvent::Resumed { .. } => 3,
-        NodeEvent::SeveralSources { .. } => 4,
-        NodeEvent::ParticleFasterThanHull { .. } => 5,
-        NodeEvent::HullSlow { .. } => 6,
-        NodeEvent::RouteComplete => 7,
-        NodeEvent::Estimate { .. } => 8,
-    })
-}
-
-fn ros_level(level: Level) -> LogLevel {
-    match level {
-        Level::Ok => LogLevel::Info,
-        Level::Warn | Level::Stale => LogLevel::Warn,
-        Level::Error => LogLevel::Error,
-    }
-}
-
-/// Logs what one input message did: a rate-limited warning for a dropped
-/// message, and the node's own events (restart, gap, internal error).
-fn log_input<T>(
-    node: &RosNode,
-    limiter: &mut RateLimiter<LogKey>,
-    wall_s: f64,
-    result: &Result<T, NoStep>,
-    events: Vec<NodeEvent>,
-) {
-    if let Err(NoStep::Rejected(d)) = result {
-        let v = limiter.check(LogKey::Dropped(d.input, d.reason), wall_s);
-        if v != Verdict::Suppress {
-            node.log(LogLevel::Warn, &format!("{d}{}", v.suffix()));
-        }
-    }
-    for e in events {
-        let level = match e {
-            NodeEvent::Internal(_) => LogLevel::Error,
-            NodeEvent::Resumed { .. } | NodeEvent::RouteComplete => LogLevel::Info,
-            NodeEvent::Estimate {
-                status: EstimateStatus::Converged,
-                ..
-            } => LogLevel::Info,
-            _ => LogLevel::Warn,
-        };
-        let v = limiter.check(event_key(&e), wall_s);
-        if v != Verdict::Suppress {
-            node.log(level, &format!("{e}{}", v.suffix()));
-        }
-    }
-}
 
 async fn guidance_loop(
     node: &mut RosNode,

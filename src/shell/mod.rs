@@ -7,7 +7,9 @@
 pub mod cli;
 pub mod convert;
 pub mod demo;
+mod frame_names;
 mod guidance;
+mod input_log;
 pub mod topics;
 mod vessel_sim;
 
