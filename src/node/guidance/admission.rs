@@ -53,9 +53,9 @@ impl LateCheck {
 /// the node clock.
 ///
 /// A writer's clock stepped back (NTP) raises every delay alike: once the
-/// excess has lasted `input_timeout_s` of wall time on samples that keep
-/// arriving, it is the new offset, not a queue (a backlog drains in
-/// milliseconds).
+/// excess has lasted `input_timeout_s` of wall time, and at least
+/// [`QueueCheck::OFFSET_CONFIRM_S`], on samples that keep arriving, it is
+/// the new offset, not a queue (a backlog drains in milliseconds).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct QueueCheck {
     baseline_s: Option<f64>,
@@ -63,6 +63,11 @@ pub struct QueueCheck {
 }
 
 impl QueueCheck {
+    /// Wall time an excess must last, at least, before it is taken for a
+    /// new clock offset, s: a queue drains in milliseconds, even on a 10x
+    /// simulation whose timeout is 0.1 s of wall time.
+    pub const OFFSET_CONFIRM_S: f64 = 1.0;
+
     /// A sample with transport delay `delay_s`, received at `wall_s`:
     /// `Some(excess)` when it waited in a queue and must not steer.
     pub fn check(&mut self, delay_s: f64, wall_s: f64, timeout_s: f64) -> Option<f64> {
@@ -76,7 +81,7 @@ impl QueueCheck {
             return None;
         }
         let since = *self.excess_since_wall_s.get_or_insert(wall_s);
-        if wall_s - since > timeout_s {
+        if wall_s - since > timeout_s.max(Self::OFFSET_CONFIRM_S) {
             // A lasting offset: the writer's clock moved.
             *self = Self {
                 baseline_s: Some(delay_s),
@@ -433,6 +438,13 @@ mod tests {
             .count();
         assert_eq!(refused, 21);
         assert_eq!(q.check(10.002, 4.0, 1.0), None);
+        // On a 10x simulation (0.1 s of wall time): still 1 s of wall time.
+        let mut q = QueueCheck::default();
+        assert_eq!(q.check(0.002, 0.0, 0.1), None);
+        let refused = (1..60)
+            .filter(|&k| q.check(10.002, 0.05 * k as f64, 0.1).is_some())
+            .count();
+        assert_eq!(refused, 21);
     }
 
     /// The node clock's rate: 1 until a second of wall time has passed,
