@@ -57,26 +57,6 @@ fn autopilot_vessel() -> Vessel {
     }
 }
 
-/// The constants of the paper's Section VI.
-#[test]
-fn the_parameters_are_the_papers() {
-    let p = section_vi::params();
-    assert_eq!(
-        (
-            p.lookahead_m,
-            p.virtual_speed_m_s,
-            p.kx,
-            p.k1,
-            p.k2,
-            p.k3,
-            p.k4
-        ),
-        (50.0, 5.0, 0.5, 10.0, 0.8, 10.0, 1.0)
-    );
-    assert_eq!((p.u_rd_min_m_s, p.u_rd_max_m_s), (None, None));
-    assert_eq!(p.end_of_path, adaptive_los_core::EndOfPath::Continue);
-}
-
 #[test]
 fn analytic_steady_state_matches_the_paper() {
     let gamma_p = section_vi::path().unwrap().gamma_p_rad(0);

@@ -240,6 +240,9 @@ mod tests {
             ),
             (50.0, 5.0, 0.5, 10.0, 0.8, 10.0, 1.0)
         );
+        // The paper's law: no surge limit, on past the last waypoint.
+        assert_eq!((p.u_rd_min_m_s, p.u_rd_max_m_s), (None, None));
+        assert_eq!(p.end_of_path, EndOfPath::Continue);
         p.validate().unwrap();
     }
 
