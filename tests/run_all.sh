@@ -22,6 +22,12 @@
 # Ends with a summary line "run_all: N passed, N failed, N skipped" and exits
 # non-zero if anything failed.
 #
+# Disk: a clean run writes about N GB (target/ and the venvs); it prints the
+# free space before each step, and removes the patched RustDDS's own build
+# (target/rustdds) once its tests have run, since nothing later needs it.
+# Incremental compilation is off (CARGO_INCREMENTAL=0 unless set): it only
+# helps the next edit, and doubles what the debug build writes.
+#
 # Environment knobs: PYTHON (interpreter for new venvs, default python3),
 # ROS_DOMAIN_ID (default 0), RUN_ALL_DISTROS (default "jazzy kilted").
 set -euo pipefail
@@ -78,6 +84,7 @@ fi
 enter_private_net "$SELF" "$@"
 
 export CARGO_NET_OFFLINE=true
+export CARGO_INCREMENTAL="${CARGO_INCREMENTAL:-0}"
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-0}"
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 export RMW_IMPLEMENTATION=rmw_fastrtps_cpp
@@ -117,7 +124,7 @@ count_pytest() {
 run_step() {
   local name=$1 counter=$2 logf="$LOGDIR/$1.log" rc=0 before=$failed start=$SECONDS
   shift 2
-  log "=== $name: $*"
+  log "=== $name: $* (disk free: $(df -h --output=avail "$ROOT/target" 2>/dev/null | tail -1 | tr -d ' '))"
   "$@" 2>&1 | tee "$logf" || rc=$?
   counted=0
   case $counter in
@@ -131,8 +138,10 @@ run_step() {
 
 run_step cargo-test cargo cargo test --workspace --all-targets --no-fail-fast
 run_step cargo-doctest cargo cargo test --workspace --doc
-run_step rustdds-patched cargo cargo test --locked --manifest-path crates/rustdds/Cargo.toml --lib \
-  --target-dir "$ROOT/target/rustdds"
+# Its own workspace ignores this one's profiles: line tables only here too.
+run_step rustdds-patched cargo env CARGO_PROFILE_DEV_DEBUG=line-tables-only \
+  cargo test --locked --manifest-path crates/rustdds/Cargo.toml --lib --target-dir "$ROOT/target/rustdds"
+rm -rf "$ROOT/target/rustdds"
 # Before the feature build: colcon builds the package as a ROS user would,
 # without features, into this checkout's target/ (whose dependencies it
 # reuses), so its binaries would otherwise replace the feature build's.
