@@ -27,8 +27,8 @@ mod common;
 use std::hint::black_box;
 use std::time::Duration;
 
-use adaptive_los::sim::{run, run_with, Sample, Scenario, VesselKind, OTTER_SCENARIO_YAML};
 use adaptive_los_core::{AnyLaw, GuidanceLaw, HullSim, LawKind, Measurement, VesselState};
+use adaptive_los_offline::{run, run_with, Sample, Scenario, VesselKind, OTTER_SCENARIO_YAML};
 use criterion::{criterion_group, criterion_main, Criterion};
 
 /// Section VI with `kind` and `vessel`.

@@ -26,10 +26,10 @@ mod common;
 
 use std::io::Write;
 
-use adaptive_los::sim::{run_with, Scenario, VesselKind};
 use adaptive_los_core::{
     AdaptiveLos, AdaptiveLosParams, AdaptiveOutput, Measurement, PointNed, WaypointPath,
 };
+use adaptive_los_offline::{run_with, Scenario, VesselKind};
 use serde_json::{json, Value};
 
 fn params_json(p: &AdaptiveLosParams) -> Value {

@@ -23,7 +23,7 @@ use std::io::Write;
 use std::pin::Pin;
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
-use adaptive_los::ros::{
+use adaptive_los_ros::{
     msg::{DiagnosticArray, Float64},
     qos, Finished, NodeBuilder, RosArgs, RosError, ShutdownSignals,
 };
@@ -152,7 +152,7 @@ fn main() {
         env_logger::Env::default().default_filter_or("warn,rustdds=error,ros2_client=error"),
     )
     .init();
-    let rt = adaptive_los::ros::middleware::tokio_runtime().expect("tokio runtime");
+    let rt = adaptive_los_ros::middleware::tokio_runtime().expect("tokio runtime");
     if let Err(e) = rt.block_on(run()) {
         eprintln!("fleet_observer: {e}");
         std::process::exit(2);

@@ -11,7 +11,7 @@
 //!   position's header and point, so a subscriber can match it by stamp
 //!   exactly as it matches the guidance node's answer.
 //!
-//! Same plumbing as `guidance_node` (`adaptive_los::ros`: `RosArgs`,
+//! Same plumbing as `guidance_node` (`adaptive_los_ros`: `RosArgs`,
 //! `NodeBuilder`, `qos`; one current-thread tokio runtime; the spinner as a
 //! task on it), default namespace `/vessel`:
 //!
@@ -23,7 +23,7 @@
 
 use std::io::Write;
 
-use adaptive_los::ros::{
+use adaptive_los_ros::{
     msg::{Float64, PointStamped, TwistStamped, Vector3, Vector3Stamped},
     qos, Finished, NodeBuilder, RosArgs, RosError, ShutdownSignals,
 };
@@ -79,7 +79,7 @@ fn main() {
         env_logger::Env::default().default_filter_or("warn,rustdds=error"),
     )
     .init();
-    let rt = adaptive_los::ros::middleware::tokio_runtime().expect("tokio runtime");
+    let rt = adaptive_los_ros::middleware::tokio_runtime().expect("tokio runtime");
     if let Err(e) = rt.block_on(run()) {
         eprintln!("relay: {e}");
         std::process::exit(2);

@@ -1,4 +1,4 @@
-//! A small ROS 2 node that exercises the `adaptive_los::ros` plumbing; the
+//! A small ROS 2 node that exercises the `adaptive_los_ros` plumbing; the
 //! Python smoke tests (`tests/python/test_smoke.py`) talk to it from rclpy.
 //!
 //! * `/smoke/in` (`std_msgs/Float64`) → `/smoke/out`: `data * gain`.
@@ -21,7 +21,7 @@
 use std::io::Write;
 use std::time::Duration;
 
-use adaptive_los::ros::{
+use adaptive_los_ros::{
     msg::{
         DiagnosticArray, DiagnosticStatus, Float64, Header, KeyValue, Path, Point, PointStamped,
         Pose, PoseStamped, Quaternion,

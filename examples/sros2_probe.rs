@@ -41,7 +41,7 @@
 use std::io::Write;
 use std::time::Duration;
 
-use adaptive_los::ros::{
+use adaptive_los_ros::{
     msg::{
         time_from_secs, time_to_secs, DiagnosticStatus, Float64, Header, Path, Point, PointStamped,
         PoseStamped, TwistStamped, Vector3Stamped,
@@ -315,7 +315,7 @@ fn main() {
         env_logger::Env::default().default_filter_or("warn,rustdds=error"),
     )
     .init();
-    let rt = adaptive_los::ros::middleware::tokio_runtime().expect("tokio runtime");
+    let rt = adaptive_los_ros::middleware::tokio_runtime().expect("tokio runtime");
     if let Err(e) = rt.block_on(run()) {
         eprintln!("sros2_probe: {e}");
         std::process::exit(2);

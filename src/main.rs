@@ -3,19 +3,19 @@
 use std::path::PathBuf;
 
 use adaptive_los::adaptive_los_core::{HullParams, LawKind};
-use adaptive_los::analysis::montecarlo::{self, McConfig, McRanges};
-use adaptive_los::analysis::{compare, sideslip};
-use adaptive_los::node::guidance::GuidanceConfig;
-use adaptive_los::node::vessel_sim::SimConfig;
-use adaptive_los::report::plot::{self, FigureRecorder, HullRecorder};
-use adaptive_los::report::tables::{markdown_table, sideslip_markdown_table};
-use adaptive_los::report::{
+use adaptive_los::shell::demo::{final_table, run_demo, DemoOptions, DemoVessel};
+use adaptive_los::shell::{cli, exit_with, guidance_main, sim_main, NodeError};
+use adaptive_los_logic::guidance::GuidanceConfig;
+use adaptive_los_logic::vessel_sim::SimConfig;
+use adaptive_los_offline::{Scenario, SummaryBuilder, VesselKind};
+use adaptive_los_report::plot::{self, FigureRecorder, HullRecorder};
+use adaptive_los_report::tables::{markdown_table, sideslip_markdown_table};
+use adaptive_los_report::{
     write_comparison, write_mc_runs, write_mc_summary, write_sideslip, write_summary,
     TrajectoryWriter,
 };
-use adaptive_los::shell::demo::{final_table, run_demo, DemoOptions, DemoVessel};
-use adaptive_los::shell::{cli, exit_with, guidance_main, sim_main, NodeError};
-use adaptive_los::sim::{self, Scenario, SummaryBuilder, VesselKind};
+use adaptive_los_studies::montecarlo::{self, McConfig, McRanges};
+use adaptive_los_studies::{compare, sideslip};
 use anyhow::{bail, Context, Result};
 use clap::builder::{PossibleValuesParser, TypedValueParser};
 use clap::{Args, Parser, Subcommand};
@@ -217,7 +217,7 @@ struct ScenarioArgs {
 fn load_vessel_file(path: &std::path::Path) -> HullParams {
     let loaded = std::fs::read_to_string(path)
         .map_err(|e| e.to_string())
-        .and_then(|text| sim::hull_from_yaml(&text).map_err(|e| e.to_string()));
+        .and_then(|text| adaptive_los_offline::hull_from_yaml(&text).map_err(|e| e.to_string()));
     loaded.unwrap_or_else(|e| {
         let one_line = e.split_whitespace().collect::<Vec<_>>().join(" ");
         eprintln!("error: --vessel-file {}: {one_line}", path.display());
@@ -364,7 +364,7 @@ fn simulate(args: &ScenarioArgs, law: Option<LawKind>, out: &std::path::Path) ->
         VesselKind::Ideal | VesselKind::Autopilot => None,
     };
     let mut write_err = None;
-    sim::run_with(&scenario, |s| {
+    adaptive_los_offline::run_with(&scenario, |s| {
         summary.push(s);
         figures.push(s);
         if let Some(h) = &mut hull {
@@ -446,7 +446,8 @@ fn compare_laws(args: &ScenarioArgs, out: &std::path::Path) -> Result<()> {
 }
 
 fn sideslip_ablation(args: &ScenarioArgs, out: &std::path::Path) -> Result<()> {
-    let scenario = args.build_with_node_surge_limits_from(sim::OTTER_SCENARIO_YAML)?;
+    let scenario =
+        args.build_with_node_surge_limits_from(adaptive_los_offline::OTTER_SCENARIO_YAML)?;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let runs = sideslip::ablation(&scenario)?;
     write_sideslip(&out.join("sideslip.csv"), &runs)?;

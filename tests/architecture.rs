@@ -1,10 +1,14 @@
-//! The architecture of docs/ARCHITECTURE.md, checked: the core crate's
-//! dependencies, the root crate's layers, no import cycle between sibling
-//! modules anywhere, and no Rust file over 700 lines.
+//! The architecture of docs/ARCHITECTURE.md, checked where cargo does not
+//! check it: which workspace crate may depend on which (cargo only rejects
+//! cycles), which external crates each layer may pull in through any path
+//! (`cargo metadata`), no import cycle between sibling modules inside a
+//! crate, only the middleware seam naming a backend, and no Rust file over
+//! 700 lines.
 //!
-//! Reads the source as text: every `crate::a::b` and `super::a` path in a
-//! file (comments and the trailing `#[cfg(test)]` module left out) is an
-//! edge from the file's module to the module it names.
+//! The cycle check reads the source as text: every `crate::a::b` and
+//! `super::a` path in a file (comments and the trailing `#[cfg(test)]`
+//! module left out) is an edge from the file's module to the module it
+//! names.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -16,18 +20,56 @@ const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 /// Longest Rust file allowed, lines.
 const MAX_LINES: usize = 700;
 
-/// The root crate's top-level modules and the ones each may use. The core
-/// crate is below all of them; `param` is the shared bottom of the
-/// node logic and the ROS plumbing, which do not know each other.
-const ROOT_LAYERS: &[(&str, &[&str])] = &[
-    ("param", &[]),
-    ("sim", &[]),
-    ("analysis", &["sim"]),
-    ("report", &["sim", "analysis"]),
-    ("node", &["param", "sim"]),
-    ("ros", &["param"]),
-    ("shell", &["param", "sim", "node", "ros"]),
+/// The layers, bottom up: each workspace crate and the workspace crates
+/// it may depend on (normal dependencies). `adaptive_los_params` is the
+/// shared bottom of the node logic and the ROS plumbing, which do not know
+/// each other; only the product joins them.
+const LAYERS: &[(&str, &[&str])] = &[
+    ("adaptive_los_core", &[]),
+    ("adaptive_los_params", &["adaptive_los_core"]),
+    ("adaptive_los_offline", &["adaptive_los_core"]),
+    (
+        "adaptive_los_studies",
+        &["adaptive_los_core", "adaptive_los_offline"],
+    ),
+    (
+        "adaptive_los_report",
+        &[
+            "adaptive_los_core",
+            "adaptive_los_offline",
+            "adaptive_los_studies",
+        ],
+    ),
+    (
+        "adaptive_los_logic",
+        &[
+            "adaptive_los_core",
+            "adaptive_los_params",
+            "adaptive_los_offline",
+        ],
+    ),
+    ("adaptive_los_ros", &["adaptive_los_params"]),
+    (
+        "adaptive_los",
+        &[
+            "adaptive_los_core",
+            "adaptive_los_params",
+            "adaptive_los_offline",
+            "adaptive_los_studies",
+            "adaptive_los_report",
+            "adaptive_los_logic",
+            "adaptive_los_ros",
+        ],
+    ),
 ];
+
+/// External packages that only the ROS plumbing and the product may pull
+/// in, by any path: the middleware, its runtime and its transports.
+const MIDDLEWARE_PACKAGES: &[&str] = &["ros2-client", "rustdds", "tokio", "zenoh", "mio"];
+/// Crates allowed [`MIDDLEWARE_PACKAGES`].
+const MIDDLEWARE_CRATES: &[&str] = &["adaptive_los_ros", "adaptive_los"];
+/// Plotting: only the report layer and the product.
+const PLOTTING_CRATES: &[&str] = &["adaptive_los_report", "adaptive_los"];
 
 /// Normal dependencies the core crate may have.
 const CORE_DEPENDENCIES: &[&str] = &["nalgebra", "thiserror", "serde"];
@@ -206,10 +248,14 @@ fn sibling_cycles(graph: &BTreeMap<Vec<String>, BTreeSet<Vec<String>>>) -> Vec<S
 
 #[test]
 fn no_import_cycle_between_sibling_modules() {
-    for src in ["src", "crates/adaptive_los_core/src"] {
-        let graph = module_graph(&Path::new(ROOT).join(src));
+    for (krate, _) in LAYERS {
+        let src = match *krate {
+            "adaptive_los" => "src".to_string(),
+            c => format!("crates/{c}/src"),
+        };
+        let graph = module_graph(&Path::new(ROOT).join(&src));
         assert!(
-            graph.len() > 10,
+            graph.len() >= 3,
             "{src}: only {} modules found",
             graph.len()
         );
@@ -222,28 +268,105 @@ fn no_import_cycle_between_sibling_modules() {
     }
 }
 
+/// `cargo metadata` of the workspace: package id -> name, and each
+/// package's normal dependencies (ids), with every feature the tests build.
+fn dependency_graph() -> (BTreeMap<String, String>, BTreeMap<String, Vec<String>>) {
+    let out = std::process::Command::new(env!("CARGO"))
+        .args(["metadata", "--format-version", "1", "--offline", "--locked"])
+        .args(["--features", "zenoh,security"])
+        .current_dir(ROOT)
+        .output()
+        .expect("cargo metadata runs");
+    assert!(
+        out.status.success(),
+        "cargo metadata: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let meta: serde_json::Value = serde_json::from_slice(&out.stdout).expect("metadata is JSON");
+    let names = meta["packages"]
+        .as_array()
+        .expect("packages")
+        .iter()
+        .map(|p| {
+            (
+                p["id"].as_str().unwrap().to_string(),
+                p["name"].as_str().unwrap().to_string(),
+            )
+        })
+        .collect();
+    let deps = meta["resolve"]["nodes"]
+        .as_array()
+        .expect("a resolve graph")
+        .iter()
+        .map(|n| {
+            let normal = n["deps"]
+                .as_array()
+                .into_iter()
+                .flatten()
+                .filter(|d| {
+                    d["dep_kinds"]
+                        .as_array()
+                        .into_iter()
+                        .flatten()
+                        .any(|k| k["kind"].is_null())
+                })
+                .map(|d| d["pkg"].as_str().unwrap().to_string())
+                .collect();
+            (n["id"].as_str().unwrap().to_string(), normal)
+        })
+        .collect();
+    (names, deps)
+}
+
 #[test]
-fn the_root_crate_keeps_its_layers() {
-    let graph = module_graph(&Path::new(ROOT).join("src"));
-    let allowed: BTreeMap<&str, &[&str]> = ROOT_LAYERS.iter().copied().collect();
+fn each_crate_depends_only_on_the_layers_below_it() {
+    let (names, deps) = dependency_graph();
+    let id_of = |name: &str| {
+        names
+            .iter()
+            .find(|(_, n)| *n == name)
+            .map(|(id, _)| id.clone())
+            .unwrap_or_else(|| panic!("no package `{name}` in the workspace"))
+    };
+    let ours: BTreeSet<&str> = LAYERS.iter().map(|(c, _)| *c).collect();
     let mut problems = Vec::new();
-    for (from, tos) in &graph {
-        let Some(top) = from.first() else { continue };
-        let ok = allowed
-            .get(top.as_str())
-            .unwrap_or_else(|| panic!("module `{top}` is in no layer of ROOT_LAYERS"));
-        for to in tos {
-            match to.first() {
-                Some(t) if t != top && !ok.contains(&t.as_str()) => problems.push(format!(
-                    "{} uses {} (a `{top}` module may use {ok:?})",
-                    from.join("::"),
-                    to.join("::")
-                )),
-                _ => {}
+    for (krate, allowed) in LAYERS {
+        let id = id_of(krate);
+        // Direct workspace dependencies.
+        for d in &deps[&id] {
+            let n = names[d].as_str();
+            if ours.contains(n) && !allowed.contains(&n) {
+                problems.push(format!("{krate} depends on {n} (may: {allowed:?})"));
+            }
+        }
+        // Everything it pulls in, by any path.
+        let mut seen = BTreeSet::new();
+        let mut todo = vec![id];
+        while let Some(i) = todo.pop() {
+            if seen.insert(i.clone()) {
+                todo.extend(deps[&i].iter().cloned());
+            }
+        }
+        for i in &seen {
+            let n = names[i].as_str();
+            if MIDDLEWARE_PACKAGES.contains(&n) && !MIDDLEWARE_CRATES.contains(krate) {
+                problems.push(format!("{krate} pulls in {n}"));
+            }
+            if n == "plotters" && !PLOTTING_CRATES.contains(krate) {
+                problems.push(format!("{krate} pulls in {n}"));
             }
         }
     }
     assert!(problems.is_empty(), "{}", problems.join("\n"));
+    // Every workspace member is in the table.
+    for (id, n) in &names {
+        if n.starts_with("adaptive_los") && deps.contains_key(id) {
+            assert!(
+                ours.contains(n.as_str()),
+                "crate `{n}` is in no layer of LAYERS"
+            );
+        }
+    }
 }
 
 #[test]
@@ -310,17 +433,18 @@ fn no_rust_file_is_longer_than_700_lines() {
 
 /// Files that may name a middleware backend's own types
 /// (`ros2_client::dds::...`, `ros2_client::zenoh::...`, `rustdds`, `zenoh`):
-/// the seam of `src/ros/middleware.rs` and what creates entities under it.
-/// Everything else uses `ros::{Context, Publisher, Subscription, Server}`,
+/// the seam of the ROS plumbing's `middleware.rs` and what creates entities
+/// under it. Everything else uses `adaptive_los_ros::{Context, Publisher,
+/// Subscription, Server}`,
 /// so each feature works on both backends. (A path in a string, a log
 /// target, is no use of a type.)
 const BACKEND_FILES: &[&str] = &[
-    "src/ros/middleware.rs",
-    "src/ros/endpoints.rs",
-    "src/ros/context.rs",
-    "src/ros/builder.rs",
-    "src/ros/qos.rs",
-    "src/ros/zenoh_session.rs",
+    "crates/adaptive_los_ros/src/middleware.rs",
+    "crates/adaptive_los_ros/src/endpoints.rs",
+    "crates/adaptive_los_ros/src/context.rs",
+    "crates/adaptive_los_ros/src/builder.rs",
+    "crates/adaptive_los_ros/src/qos.rs",
+    "crates/adaptive_los_ros/src/zenoh_session.rs",
 ];
 
 #[test]
@@ -329,6 +453,8 @@ fn only_the_middleware_seam_names_a_backend() {
         Regex::new(r#"(^|[^"\w:])(ros2_client::(dds|zenoh)\b|rustdds::|zenoh::)"#).unwrap();
     let mut files = Vec::new();
     rust_files(&Path::new(ROOT).join("src"), &mut files);
+    rust_files(&Path::new(ROOT).join("crates"), &mut files);
+    files.retain(|f| !f.starts_with(Path::new(ROOT).join("crates/rustdds")));
     let mut problems = Vec::new();
     for f in &files {
         let rel = f

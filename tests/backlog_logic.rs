@@ -4,8 +4,8 @@
 
 mod logic_support;
 
-use adaptive_los::node::guidance::{DropReason, GuidanceNode, NoStep};
 use adaptive_los_core::PointNed;
+use adaptive_los_logic::guidance::{DropReason, GuidanceNode, NoStep};
 use logic_support::*;
 
 /// A node on sim time (10x) stopped for 3 s of wall time: on the resume

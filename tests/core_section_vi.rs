@@ -4,9 +4,9 @@
 //! section_vi.rs`), and the offline simulator runs it bit for bit as the
 //! core's closed loop does.
 
-use adaptive_los::sim::{self, Scenario};
 use adaptive_los_core::closed_loop;
 use adaptive_los_core::section_vi;
+use adaptive_los_offline::Scenario;
 
 #[test]
 fn shipped_scenario_file_is_section_vi() {
@@ -31,12 +31,12 @@ fn shipped_scenario_file_is_section_vi() {
     assert_eq!(s.vessel().unwrap(), section_vi::vessel());
 }
 
-/// `sim::run_with` on the shipped file and the core's loop on the core's
+/// `adaptive_los_offline::run_with` on the shipped file and the core's loop on the core's
 /// data give the same samples, to the bit.
 #[test]
 fn the_simulator_is_the_cores_closed_loop() {
     let mut ours = Vec::new();
-    sim::run_with(&Scenario::section_vi(), |s| {
+    adaptive_los_offline::run_with(&Scenario::section_vi(), |s| {
         ours.push((s.t_s, s.vessel, s.out.u_rd_m_s, s.out.psi_d_rad))
     })
     .unwrap();

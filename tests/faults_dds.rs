@@ -489,7 +489,7 @@ struct TruncatedFloat64 {
     byte: u8,
 }
 
-impl adaptive_los::ros::RosMessage for TruncatedFloat64 {
+impl adaptive_los_ros::RosMessage for TruncatedFloat64 {
     const PACKAGE: &'static str = "std_msgs";
     const NAME: &'static str = "Float64";
 }

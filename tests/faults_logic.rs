@@ -8,15 +8,15 @@
 
 mod logic_support;
 
-use adaptive_los::node::guidance::{
-    output_is_finite, DropReason, GuidanceConfig, GuidanceNode, Input, NoStep, NodeEvent,
-};
-use adaptive_los::node::Level;
-use adaptive_los::ros::ParamValue;
 use adaptive_los_core::Measurement;
 use adaptive_los_core::{
     AdaptiveLos, AdaptiveLosParams, AnyLaw, GuidanceLaw, LawKind, LawParams, PointNed, WaypointPath,
 };
+use adaptive_los_logic::guidance::{
+    output_is_finite, DropReason, GuidanceConfig, GuidanceNode, Input, NoStep, NodeEvent,
+};
+use adaptive_los_logic::Level;
+use adaptive_los_ros::ParamValue;
 use logic_support::*;
 
 // ------------------------------------------------------------ bad messages

@@ -8,13 +8,13 @@
 
 mod logic_support;
 
-use adaptive_los::node::guidance::{output_is_finite, DropReason, GuidanceConfig, GuidanceNode};
-use adaptive_los::node::vessel_sim::faults::{FaultConfig, StuckSensor};
-use adaptive_los::node::vessel_sim::SimConfig;
-use adaptive_los::node::Level;
-use adaptive_los::ros::ParamValue;
-use adaptive_los::sim::CurrentSpec;
 use adaptive_los_core::PointNed;
+use adaptive_los_logic::guidance::{output_is_finite, DropReason, GuidanceConfig, GuidanceNode};
+use adaptive_los_logic::vessel_sim::faults::{FaultConfig, StuckSensor};
+use adaptive_los_logic::vessel_sim::SimConfig;
+use adaptive_los_logic::Level;
+use adaptive_los_offline::CurrentSpec;
+use adaptive_los_ros::ParamValue;
 use logic_support::*;
 
 // ------------------------------------------------------ degenerate motion

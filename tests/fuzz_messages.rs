@@ -8,17 +8,17 @@
 //! `PROPTEST_CASES=100000 cargo test --release --test fuzz_messages` runs
 //! longer.
 
-use adaptive_los::node::frames::WorldFrame;
-use adaptive_los::node::guidance::{
+use adaptive_los::shell::convert;
+use adaptive_los_core::PointNed;
+use adaptive_los_logic::frames::WorldFrame;
+use adaptive_los_logic::guidance::{
     output_is_finite, GuidanceConfig, GuidanceNode, Input, NoStep, RelativeVelocity, WAYPOINTS,
 };
-use adaptive_los::ros::msg::{
+use adaptive_los_ros::msg::{
     Float64, Header, Imu, NavSatFix, NavSatStatus, Odometry, Path, Point, PointStamped, Pose,
     PoseStamped, PoseWithCovariance, Quaternion, Time, Twist, TwistStamped, Vector3,
 };
-use adaptive_los::ros::ParamValue;
-use adaptive_los::shell::convert;
-use adaptive_los_core::PointNed;
+use adaptive_los_ros::ParamValue;
 use byteorder::{BigEndian, ByteOrder, LittleEndian};
 use proptest::prelude::*;
 use rustdds::cdr_encoding;
@@ -388,7 +388,7 @@ fn decoded_messages_reach_the_core_unchanged() {
     let mut a = live_node();
     let mut b = a.clone();
     let ra = convert::feed_position(&mut a, &back, 5.05).unwrap();
-    let stamp = adaptive_los::ros::msg::time_to_secs(&msg.header.stamp);
+    let stamp = adaptive_los_ros::msg::time_to_secs(&msg.header.stamp);
     let rb = b
         .on_position(stamp, PointNed::new(-12.5, 33.25), 5.05)
         .unwrap();

@@ -6,12 +6,12 @@
 
 mod logic_support;
 
-use adaptive_los::node::guidance::{GuidanceConfig, GuidanceNode};
-use adaptive_los::node::Level;
-use adaptive_los::ros::msg::{
+use adaptive_los::shell::convert;
+use adaptive_los_logic::guidance::{GuidanceConfig, GuidanceNode};
+use adaptive_los_logic::Level;
+use adaptive_los_ros::msg::{
     time_from_secs, Float64, Header, Imu, PointStamped, Quaternion, TwistStamped,
 };
-use adaptive_los::shell::convert;
 use logic_support::{value, DT};
 
 fn header(stamp_s: f64) -> Header {

@@ -1,9 +1,6 @@
 //! The comparison laws (LOS, ILOS, ALOS) against what physics says on the
 //! paper's Section VI scenario, and the common `GuidanceLaw` interface.
 
-use adaptive_los::analysis::compare::{self, LawRun};
-use adaptive_los::report::tables::markdown_table;
-use adaptive_los::sim::{self, Scenario};
 use adaptive_los_core::laws::alos::AlosDetail;
 use adaptive_los_core::laws::ilos::IlosDetail;
 use adaptive_los_core::laws::los_steady_cross_track_m;
@@ -11,6 +8,9 @@ use adaptive_los_core::{
     AdaptiveLos, AlosParams, AnyLaw, GuidanceError, GuidanceLaw, IlosParams, LawDetail, LawKind,
     LawParams, LosParams, Measurement, PointNed, WaypointPath,
 };
+use adaptive_los_offline::Scenario;
+use adaptive_los_report::tables::markdown_table;
+use adaptive_los_studies::compare::{self, LawRun};
 
 /// (theta_x, theta_y) of the Section VI current on its path, eq. (13).
 fn section_vi_theta() -> (f64, f64) {
@@ -86,7 +86,7 @@ fn ilos_removes_the_cross_track_error_slowly_and_still_drifts() {
     );
     // At steady state sigma y_int cancels the LOS offset: sigma y_int = Delta tan(asin(theta_y / Ut)).
     let mut last = None;
-    sim::run_with(&Scenario::section_vi().with_law(LawKind::Ilos), |s| {
+    adaptive_los_offline::run_with(&Scenario::section_vi().with_law(LawKind::Ilos), |s| {
         last = Some(s.out)
     })
     .unwrap();
@@ -107,7 +107,7 @@ fn alos_learns_the_crab_angle_and_still_drifts() {
     let (theta_x, theta_y) = section_vi_theta();
     let scenario = Scenario::section_vi().with_law(LawKind::Alos);
     let mut last = None;
-    sim::run_with(&scenario, |s| last = Some(*s)).unwrap();
+    adaptive_los_offline::run_with(&scenario, |s| last = Some(*s)).unwrap();
     let s = last.unwrap();
     let LawDetail::Alos(AlosDetail { beta_hat_rad }) = s.out.detail else {
         panic!("not ALOS");
@@ -119,7 +119,8 @@ fn alos_learns_the_crab_angle_and_still_drifts() {
         (beta_hat_rad - crab).abs() < 1e-4,
         "beta_hat = {beta_hat_rad}, crab = {crab}"
     );
-    let beta = sim::absolute_sideslip_rad(&s.vessel, scenario.current.velocity_ned_m_s());
+    let beta =
+        adaptive_los_offline::absolute_sideslip_rad(&s.vessel, scenario.current.velocity_ned_m_s());
     assert!((beta - crab).abs() < 1e-4);
     assert!(s.out.errors.ye_m.abs() < 0.01);
     let r = run(LawKind::Alos);
@@ -264,16 +265,16 @@ fn simulator_runs_any_law_the_same_way() {
     scenario.duration_s = 20.0;
     let mut direct = AdaptiveLos::new(scenario.guidance, scenario.path().unwrap()).unwrap();
     let mut a = Vec::new();
-    sim::run_law_with(&scenario, &mut direct, |s| a.push(*s)).unwrap();
+    adaptive_los_offline::run_law_with(&scenario, &mut direct, |s| a.push(*s)).unwrap();
     let mut boxed: Box<dyn GuidanceLaw<Detail = LawDetail>> =
         Box::new(scenario.build_law().unwrap());
     let mut b = Vec::new();
-    sim::run_law_with(&scenario, boxed.as_mut(), |s| b.push(*s)).unwrap();
+    adaptive_los_offline::run_law_with(&scenario, boxed.as_mut(), |s| b.push(*s)).unwrap();
     assert_eq!(a, b);
     for k in [LawKind::Los, LawKind::Ilos, LawKind::Alos] {
         let s = scenario.with_law(k);
         let mut n = 0;
-        sim::run_with(&s, |x| {
+        adaptive_los_offline::run_with(&s, |x| {
             assert_eq!(x.out.u_rd_m_s, 5.0, "{k}: constant surge");
             assert_eq!(x.out.detail.kind(), k);
             n += 1;
@@ -285,8 +286,8 @@ fn simulator_runs_any_law_the_same_way() {
 
 #[test]
 fn scenario_files_select_and_tune_laws() {
-    let yaml =
-        sim::SECTION_VI_YAML.to_string() + "law: ilos\nilos:\n  sigma: 1.25\n  lookahead_m: 40.0\n";
+    let yaml = adaptive_los_offline::SECTION_VI_YAML.to_string()
+        + "law: ilos\nilos:\n  sigma: 1.25\n  lookahead_m: 40.0\n";
     let s = Scenario::from_yaml(&yaml).unwrap();
     assert_eq!(s.law, LawKind::Ilos);
     match s.law_params() {
@@ -300,5 +301,8 @@ fn scenario_files_select_and_tune_laws() {
     let mut t = Scenario::section_vi();
     t.guidance.lookahead_m = 80.0;
     assert_eq!(t.law_params_for(LawKind::Alos).lookahead_m(), 80.0);
-    assert!(Scenario::from_yaml(&(sim::SECTION_VI_YAML.to_string() + "law: pid\n")).is_err());
+    assert!(Scenario::from_yaml(
+        &(adaptive_los_offline::SECTION_VI_YAML.to_string() + "law: pid\n")
+    )
+    .is_err());
 }

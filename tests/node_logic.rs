@@ -2,12 +2,12 @@
 //! defaults, parameters validate as a whole, stale inputs stop references,
 //! and a guidance node fed by the sim node's logic reproduces Section VI.
 
-use adaptive_los::node::guidance::{GuidanceConfig, GuidanceNode, Input, NoStep, RelativeVelocity};
-use adaptive_los::node::vessel_sim::{SimConfig, SimNode};
-use adaptive_los::node::Level;
-use adaptive_los::param::ParamTable;
-use adaptive_los::ros::{ParamValue, RosArgs};
 use adaptive_los_core::PointNed;
+use adaptive_los_logic::guidance::{GuidanceConfig, GuidanceNode, Input, NoStep, RelativeVelocity};
+use adaptive_los_logic::vessel_sim::{SimConfig, SimNode};
+use adaptive_los_logic::Level;
+use adaptive_los_params::ParamTable;
+use adaptive_los_ros::{ParamValue, RosArgs};
 
 fn args_with_file(file: &str, node: &str) -> RosArgs {
     let path = format!("{}/msg_config/{file}", env!("CARGO_MANIFEST_DIR"));
@@ -93,7 +93,7 @@ fn sim_parameter_file_is_the_table_and_the_defaults() {
 /// exactly the Otter scenario's route and law parameters.
 #[test]
 fn otter_guidance_file_has_the_otter_scenarios_law() {
-    use adaptive_los::sim::{Scenario, OTTER_SCENARIO_YAML};
+    use adaptive_los_offline::{Scenario, OTTER_SCENARIO_YAML};
     let scenario = Scenario::from_yaml(OTTER_SCENARIO_YAML).expect("the Otter scenario");
     let args = args_with_file("guidance_otter.yaml", "los_guidance");
     let mut c = GuidanceConfig::paper();

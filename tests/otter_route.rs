@@ -3,8 +3,8 @@
 //! on the Otter route tracks and estimates the current.
 
 use adaptive_los::adaptive_los_core::vessel::hull::otter::otter;
-use adaptive_los::sim::{
-    self, hull_from_yaml, Scenario, SimError, VesselKind, OTTER_HULL_YAML, OTTER_SCENARIO_YAML,
+use adaptive_los_offline::{
+    hull_from_yaml, Scenario, SimError, VesselKind, OTTER_HULL_YAML, OTTER_SCENARIO_YAML,
 };
 
 #[test]
@@ -40,7 +40,7 @@ fn bad_hull_files_are_refused_with_the_field_named() {
 fn the_paper_law_on_the_otter_route_tracks_and_finds_the_current() {
     let scenario = Scenario::from_yaml(OTTER_SCENARIO_YAML).expect("scenario");
     assert_eq!(scenario.vessel, VesselKind::Otter);
-    let samples = sim::run(&scenario).expect("run");
+    let samples = adaptive_los_offline::run(&scenario).expect("run");
     let max_vr = samples
         .iter()
         .map(|s| s.vessel.vr_m_s.abs())
@@ -125,8 +125,8 @@ const ZIGZAG_45: [[f64; 2]; 6] = [
 /// the two are within a few per cent (the README's table).
 #[test]
 fn dropping_beta_r_from_eq_15_costs_cross_track_error_in_turns() {
-    use adaptive_los::analysis::sideslip::ablation;
-    use adaptive_los::report::tables::sideslip_markdown_table as markdown_table;
+    use adaptive_los_report::tables::sideslip_markdown_table as markdown_table;
+    use adaptive_los_studies::sideslip::ablation;
     let otter = Scenario::from_yaml(OTTER_SCENARIO_YAML).expect("scenario");
     let zigzag = Scenario {
         waypoints_ned: ZIGZAG_45.to_vec(),

@@ -5,13 +5,13 @@
 
 use std::path::Path;
 
-use adaptive_los::analysis::compare;
-use adaptive_los::analysis::montecarlo::{self, McConfig, McRanges};
-use adaptive_los::report::plot::{self, FigureRecorder, COMPARISON_SIZE, FIGURE_SIZE, MAP_SIZE};
-use adaptive_los::report::tables::{COMPARISON_HEADER, RUNS_HEADER};
-use adaptive_los::report::{write_comparison, write_mc_runs, write_mc_summary, TRAJECTORY_HEADER};
-use adaptive_los::sim::{self, Scenario, SummaryBuilder};
 use adaptive_los_core::LawKind;
+use adaptive_los_offline::{Scenario, SummaryBuilder};
+use adaptive_los_report::plot::{self, FigureRecorder, COMPARISON_SIZE, FIGURE_SIZE, MAP_SIZE};
+use adaptive_los_report::tables::{COMPARISON_HEADER, RUNS_HEADER};
+use adaptive_los_report::{write_comparison, write_mc_runs, write_mc_summary, TRAJECTORY_HEADER};
+use adaptive_los_studies::compare;
+use adaptive_los_studies::montecarlo::{self, McConfig, McRanges};
 
 /// Decodes a PNG completely and checks its size; returns the pixels.
 fn assert_png(path: &Path, size: (u32, u32)) -> image::RgbImage {
@@ -71,7 +71,7 @@ fn figure_page_is_a_valid_png_and_svg_with_every_panel() {
     scenario.dt_s = 0.05;
     let mut rec = FigureRecorder::new(&scenario);
     let mut summary = SummaryBuilder::new(&scenario);
-    sim::run_with(&scenario, |s| {
+    adaptive_los_offline::run_with(&scenario, |s| {
         rec.push(s);
         summary.push(s);
     })
@@ -119,7 +119,7 @@ fn figure_page_of_a_law_without_estimates_still_draws() {
     scenario.dt_s = 0.1;
     scenario.duration_s = 60.0;
     let mut rec = FigureRecorder::new(&scenario);
-    sim::run_with(&scenario, |s| rec.push(s)).unwrap();
+    adaptive_los_offline::run_with(&scenario, |s| rec.push(s)).unwrap();
     let data = rec.finish();
     assert!(data.uc_hat.iter().all(|v| v.is_nan()));
     assert!(data.beta_hat_deg.iter().all(|v| v.is_finite()));
@@ -213,7 +213,10 @@ fn monte_carlo_converges_everywhere_the_theory_guarantees_it() {
     beyond.runs = 1;
     let input = montecarlo::McInput {
         current_speed_m_s: 3.5,
-        current_direction_deg: (sim::Scenario::section_vi().path().unwrap().gamma_p_rad(0)
+        current_direction_deg: (adaptive_los_offline::Scenario::section_vi()
+            .path()
+            .unwrap()
+            .gamma_p_rad(0)
             + std::f64::consts::FRAC_PI_2)
             .to_degrees(),
         direction_rel_path_deg: 90.0,
@@ -225,7 +228,7 @@ fn monte_carlo_converges_everywhere_the_theory_guarantees_it() {
     };
     let s = montecarlo::scenario_for(&beyond, &input);
     let mut last = None;
-    sim::run_with(&s, |x| last = Some(x.out)).unwrap();
+    adaptive_los_offline::run_with(&s, |x| last = Some(x.out)).unwrap();
     let o = last.unwrap();
     assert!(
         (o.adaptive().unwrap().observer.theta_y_hat_m_s - 2.5).abs() < 1e-9,
@@ -388,7 +391,7 @@ fn simulate_limits_the_surge_reference_by_default() {
 /// 30 m and any heading, every run converges with a right current.
 #[test]
 fn monte_carlo_on_the_otter_hull_converges_where_the_theory_holds() {
-    let mut base = Scenario::from_yaml(sim::OTTER_SCENARIO_YAML).unwrap();
+    let mut base = Scenario::from_yaml(adaptive_los_offline::OTTER_SCENARIO_YAML).unwrap();
     montecarlo::default_surge_limits(&mut base);
     let cfg = McConfig {
         runs: 8,
@@ -441,7 +444,7 @@ fn monte_carlo_says_why_a_run_did_not_converge() {
         }
     };
     // The Otter asked for more than it makes.
-    let mut otter = Scenario::from_yaml(sim::OTTER_SCENARIO_YAML).unwrap();
+    let mut otter = Scenario::from_yaml(adaptive_los_offline::OTTER_SCENARIO_YAML).unwrap();
     otter.guidance.virtual_speed_m_s = 3.5;
     otter.guidance.u_rd_max_m_s = None;
     let cfg = McConfig {
@@ -493,7 +496,7 @@ fn hull_and_sideslip_commands_write_their_files() {
         "{}",
         String::from_utf8_lossy(&ok.stderr)
     );
-    assert_png(&out.join("hull.png"), adaptive_los::report::plot::HULL_SIZE);
+    assert_png(&out.join("hull.png"), adaptive_los_report::plot::HULL_SIZE);
     let out = dir.path().join("sideslip");
     let ok = std::process::Command::new(exe)
         .args(["sideslip", "--duration", "60", "--out"])
@@ -507,7 +510,7 @@ fn hull_and_sideslip_commands_write_their_files() {
     );
     assert!(String::from_utf8_lossy(&ok.stdout).contains("| beta_r dropped |"));
     let (header, rows) = read_csv(&out.join("sideslip.csv"));
-    assert_eq!(header, adaptive_los::report::tables::SIDESLIP_HEADER);
+    assert_eq!(header, adaptive_los_report::tables::SIDESLIP_HEADER);
     assert_eq!(rows.len(), 2);
     assert_eq!(
         (rows[0][0].as_str(), rows[1][0].as_str()),

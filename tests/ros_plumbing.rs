@@ -7,8 +7,8 @@
 
 use std::time::Duration;
 
-use adaptive_los::ros::Publisher;
-use adaptive_los::ros::{
+use adaptive_los_ros::Publisher;
+use adaptive_los_ros::{
     create_context,
     msg::{Clock, Float64, Header, Point, PointStamped, Time},
     qos, ContextConfig, DiscoveryRange, NodeBuilder, NodeClock, RosArgs, RosNode,

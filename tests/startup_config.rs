@@ -192,10 +192,10 @@ const SIM: &str = env!("CARGO_BIN_EXE_vessel_sim_node");
 /// exits 0 at once; `-h` is the same text.
 #[test]
 fn help_lists_ros_arguments_topics_and_parameters_and_exits_0() {
-    use adaptive_los::node::guidance::GuidanceConfig;
-    use adaptive_los::node::vessel_sim::SimConfig;
-    use adaptive_los::param::ParamTable;
     use adaptive_los::shell::topics;
+    use adaptive_los_logic::guidance::GuidanceConfig;
+    use adaptive_los_logic::vessel_sim::SimConfig;
+    use adaptive_los_params::ParamTable;
     if !inside_private_net() {
         return;
     }
@@ -239,7 +239,7 @@ fn help_lists_ros_arguments_topics_and_parameters_and_exits_0() {
                 line.contains(&format!("default {}", p.get(&defaults))),
                 "{line}"
             );
-            if p.range != adaptive_los::param::Range::None {
+            if p.range != adaptive_los_params::Range::None {
                 assert!(line.contains(&p.range.text()), "{line}");
             }
         }

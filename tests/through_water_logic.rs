@@ -4,9 +4,9 @@
 //! feed (what Odometry's twist is) is named within 90 s (a full 30 s
 //! window, then 30 s of it).
 
-use adaptive_los::node::guidance::{GuidanceConfig, GuidanceNode, RelativeVelocity, WaterFinding};
-use adaptive_los::node::vessel_sim::{SimConfig, SimNode};
-use adaptive_los::node::Level;
+use adaptive_los_logic::guidance::{GuidanceConfig, GuidanceNode, RelativeVelocity, WaterFinding};
+use adaptive_los_logic::vessel_sim::{SimConfig, SimNode};
+use adaptive_los_logic::Level;
 
 /// Section VI (250 s at 20 Hz); `over_ground` feeds the ground velocity
 /// in body axes as the "relative" one. Returns the first finding and its
@@ -14,7 +14,7 @@ use adaptive_los::node::Level;
 fn run(
     sim_config: SimConfig,
     over_ground: bool,
-) -> (Option<(f64, WaterFinding)>, f64, adaptive_los::node::Report) {
+) -> (Option<(f64, WaterFinding)>, f64, adaptive_los_logic::Report) {
     run_with(sim_config, over_ground, GuidanceConfig::paper())
 }
 
@@ -22,7 +22,7 @@ fn run_with(
     sim_config: SimConfig,
     over_ground: bool,
     config: GuidanceConfig,
-) -> (Option<(f64, WaterFinding)>, f64, adaptive_los::node::Report) {
+) -> (Option<(f64, WaterFinding)>, f64, adaptive_los_logic::Report) {
     let mut sim = SimNode::new(sim_config).unwrap();
     let mut guidance = GuidanceNode::new(config).unwrap();
     let mut s = sim.sample();

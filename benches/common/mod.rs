@@ -1,9 +1,9 @@
 //! Shared by the benches: the measurements a law sees in a closed loop.
 
-use adaptive_los::sim::{run_law_with, Scenario};
 use adaptive_los_core::{
     AnyLaw, AnyOutput, GuidanceError, GuidanceLaw, LawDetail, Measurement, WaypointPath,
 };
+use adaptive_los_offline::{run_law_with, Scenario};
 
 /// Wraps a law and records every (measurement, dt) its `step` receives.
 struct Recorder<'a> {

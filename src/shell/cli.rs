@@ -12,8 +12,8 @@ use log::{Level, LevelFilter, Log, Metadata, Record};
 
 use super::topics::{self, TopicSpec};
 use super::NodeError;
-use crate::param::{render_help, wrap_text, ParamTable, USE_SIM_TIME_DESCRIPTION};
-use crate::ros::RosArgs;
+use adaptive_los_params::{render_help, wrap_text, ParamTable, USE_SIM_TIME_DESCRIPTION};
+use adaptive_los_ros::RosArgs;
 
 /// Default `RUST_LOG` filter of the nodes: our events at INFO, the
 /// middleware's only when something is wrong.

@@ -5,11 +5,11 @@
 
 use adaptive_los_core::{AnyOutput, PointNed};
 
-use crate::node::frames::{quaternion_of_heading, BodyFrame, WorldFrame};
-use crate::node::guidance::estimate::EstimateReport;
-use crate::node::guidance::{GeoFix, GuidanceNode, Input, NoStep, RelativeVelocity};
-use crate::node::Report;
-use crate::ros::msg::{
+use adaptive_los_logic::frames::{quaternion_of_heading, BodyFrame, WorldFrame};
+use adaptive_los_logic::guidance::estimate::EstimateReport;
+use adaptive_los_logic::guidance::{GeoFix, GuidanceNode, Input, NoStep, RelativeVelocity};
+use adaptive_los_logic::Report;
+use adaptive_los_ros::msg::{
     time_to_secs, DiagnosticArray, DiagnosticStatus, Float64, Header, Imu, KeyValue, NavSatFix,
     NavSatStatus, Odometry, Path, PointStamped, Quaternion, QuaternionStamped, Time, Twist,
     TwistStamped, Vector3, Vector3Stamped,

@@ -15,9 +15,9 @@ use futures::StreamExt;
 use adaptive_los_core::angle::wrap_to_pi;
 
 use super::NodeError;
-use crate::ros::msg::{time_to_secs, Float64, Vector3Stamped};
-use crate::ros::{qos, NodeBuilder, RosArgs};
-use crate::sim::{Scenario, OTTER_SCENARIO_YAML};
+use adaptive_los_offline::{Scenario, OTTER_SCENARIO_YAML};
+use adaptive_los_ros::msg::{time_to_secs, Float64, Vector3Stamped};
+use adaptive_los_ros::{qos, NodeBuilder, RosArgs};
 
 /// What the demo measured at the end.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -193,7 +193,7 @@ pub fn run_demo(opts: &DemoOptions) -> Result<DemoResult, NodeError> {
         spawn(&opts.exe, "guidance-node", &guidance_args, &guidance_log)?,
         spawn(&opts.exe, "vessel-sim-node", &sim_args, &sim_log)?,
     ]);
-    let rt = crate::ros::middleware::tokio_runtime()?;
+    let rt = adaptive_los_ros::middleware::tokio_runtime()?;
     rt.block_on(watch(opts))
 }
 

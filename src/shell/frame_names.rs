@@ -1,6 +1,6 @@
 //! The frame names the guidance node's outputs carry.
 
-use crate::node::frames::{BodyFrame, WorldFrame};
+use adaptive_los_logic::frames::{BodyFrame, WorldFrame};
 
 /// The frame names the outputs carry: the inputs' own names when they use
 /// the output convention, else `ned`/`map` and `base_link_frd`/`base_link`.

@@ -6,8 +6,8 @@
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
-use crate::ros::{Publisher, Subscription};
 use adaptive_los_core::{AnyOutput, EstimateStatus};
+use adaptive_los_ros::{Publisher, Subscription};
 use futures::StreamExt;
 use ros2_client::ros2::LogLevel;
 
@@ -19,19 +19,19 @@ use super::{
     build_node, context_or_signal, convert, lock, now_s, prepare, published, runtime, DdsLife,
     LifeEnd, NodeError, GUIDANCE_NODE_NAME, WATCHDOG_PERIOD,
 };
-use crate::node::frames::WorldFrame;
-use crate::node::guidance::{
+use adaptive_los_logic::frames::WorldFrame;
+use adaptive_los_logic::guidance::{
     Activation, GuidanceConfig, GuidanceNode, Input, Mission, NoStep, NodeEvent, PoseInput,
 };
-use crate::node::rate_limit::{RateLimiter, Verdict};
-use crate::node::Level;
-use crate::ros::lifecycle::{Callback, LifecycleCallback, LifecycleServices, Outcome, State};
-use crate::ros::msg::{
+use adaptive_los_logic::rate_limit::{RateLimiter, Verdict};
+use adaptive_los_logic::Level;
+use adaptive_los_ros::lifecycle::{Callback, LifecycleCallback, LifecycleServices, Outcome, State};
+use adaptive_los_ros::msg::{
     DiagnosticArray, DiagnosticStatus, Float64, Imu, NavSatFix, Odometry, Path as PathMsg,
     PointStamped, QuaternionStamped, Time, TwistStamped, Vector3Stamped,
 };
-use crate::ros::watchdog::{DdsHealth, DdsWatchdog};
-use crate::ros::{shutdown, RosArgs, RosError, RosNode};
+use adaptive_los_ros::watchdog::{DdsHealth, DdsWatchdog};
+use adaptive_los_ros::{shutdown, RosArgs, RosError, RosNode};
 
 /// What a failed receive reports (ros2-client's error type).
 type ReadError = ros2_client::ReadError;
@@ -507,7 +507,7 @@ async fn guidance_loop(
             _ = latched_check.tick(), if look_for_latched => {
                 let made = match node.latched_writer_seen(topics::PATH.name) {
                     Ok(false) => continue,
-                    Ok(true) => node.create_subscription(topics::PATH.name, crate::ros::qos::latched_subscription()),
+                    Ok(true) => node.create_subscription(topics::PATH.name, adaptive_los_ros::qos::latched_subscription()),
                     Err(e) => Err(e),
                 };
                 look_for_latched = false;

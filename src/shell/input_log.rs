@@ -4,10 +4,10 @@
 use adaptive_los_core::EstimateStatus;
 use ros2_client::ros2::LogLevel;
 
-use crate::node::guidance::{DropReason, Input, NoStep, NodeEvent};
-use crate::node::rate_limit::{RateLimiter, Verdict};
-use crate::node::Level;
-use crate::ros::RosNode;
+use adaptive_los_logic::guidance::{DropReason, Input, NoStep, NodeEvent};
+use adaptive_los_logic::rate_limit::{RateLimiter, Verdict};
+use adaptive_los_logic::Level;
+use adaptive_los_ros::RosNode;
 
 /// What a `/rosout` line of the guidance node is about, for rate limiting.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -1,7 +1,7 @@
 //! The shell: the two nodes' event loops (DDS in, node logic, DDS out),
 //! their start (arguments, `--help`, console, configuration: [`cli`]) and
 //! the closed-loop demo. Everything decided here is plumbing; the
-//! decisions live in [`crate::node`], the messages are converted in
+//! decisions live in [`adaptive_los_logic`], the messages are converted in
 //! [`convert`], the topics are listed in [`topics`].
 
 pub mod cli;
@@ -21,11 +21,11 @@ use std::sync::{Arc, Mutex, MutexGuard};
 
 use thiserror::Error;
 
-use crate::node::guidance::GuidanceNode;
-use crate::node::vessel_sim::SimNode;
-use crate::param::{ParamError, ParamTable, ParamValue};
-use crate::ros::watchdog::DdsHealth;
-use crate::ros::{NodeBuilder, RosArgs, RosError, RosNode, USE_SIM_TIME};
+use adaptive_los_logic::guidance::GuidanceNode;
+use adaptive_los_logic::vessel_sim::SimNode;
+use adaptive_los_params::{ParamError, ParamTable, ParamValue};
+use adaptive_los_ros::watchdog::DdsHealth;
+use adaptive_los_ros::{NodeBuilder, RosArgs, RosError, RosNode, USE_SIM_TIME};
 
 /// Default node name of the guidance node.
 pub const GUIDANCE_NODE_NAME: &str = "los_guidance";
@@ -51,7 +51,7 @@ pub enum NodeError {
     Param(#[from] ParamError),
     /// ROS argument parsing.
     #[error(transparent)]
-    Args(#[from] crate::ros::ArgsError),
+    Args(#[from] adaptive_los_ros::ArgsError),
     /// Middleware.
     #[error(transparent)]
     Ros(#[from] RosError),
@@ -141,14 +141,14 @@ trait NodeLogic: Send + 'static {
 }
 
 impl NodeLogic for GuidanceNode {
-    type Config = crate::node::guidance::GuidanceConfig;
+    type Config = adaptive_los_logic::guidance::GuidanceConfig;
     fn set_params(&mut self, changes: &[(String, ParamValue)]) -> Result<(), ParamError> {
         GuidanceNode::set_params(self, changes)
     }
 }
 
 impl NodeLogic for SimNode {
-    type Config = crate::node::vessel_sim::SimConfig;
+    type Config = adaptive_los_logic::vessel_sim::SimConfig;
     fn set_params(&mut self, changes: &[(String, ParamValue)]) -> Result<(), ParamError> {
         SimNode::set_params(self, changes)
     }
@@ -161,7 +161,7 @@ fn build_node<T: NodeLogic>(
     args: RosArgs,
     config: &T::Config,
     core: &Arc<Mutex<T>>,
-    context: crate::ros::Context,
+    context: adaptive_los_ros::Context,
 ) -> Result<RosNode, RosError> {
     let mut builder = NodeBuilder::new(args).context(context);
     for spec in T::Config::specs() {
@@ -184,10 +184,10 @@ fn build_node<T: NodeLogic>(
 /// (a node waiting for its Zenoh router).
 async fn context_or_signal(
     enclave: Option<&str>,
-    signals: &mut crate::ros::ShutdownSignals,
-) -> Result<Option<crate::ros::Context>, RosError> {
+    signals: &mut adaptive_los_ros::ShutdownSignals,
+) -> Result<Option<adaptive_los_ros::Context>, RosError> {
     tokio::select! {
-        c = crate::ros::context::context_from_env_async(enclave) => Ok(Some(c?)),
+        c = adaptive_los_ros::context::context_from_env_async(enclave) => Ok(Some(c?)),
         sig = signals.recv() => {
             log::info!("{sig:?} before the middleware was up: exiting");
             Ok(None)
@@ -211,10 +211,10 @@ pub(crate) async fn run_lives<N, C: Clone>(
     mut life: impl AsyncFnMut(
         &DdsLife,
         &C,
-        &mut crate::ros::shutdown::ShutdownSignals,
+        &mut adaptive_los_ros::shutdown::ShutdownSignals,
     ) -> Result<LifeEnd, NodeError>,
 ) -> Result<(), NodeError> {
-    let mut signals = crate::ros::shutdown::ShutdownSignals::install()?;
+    let mut signals = adaptive_los_ros::shutdown::ShutdownSignals::install()?;
     let mut this = DdsLife::First(args.clone());
     loop {
         let config_now = match this {
@@ -277,11 +277,11 @@ pub(crate) const WATCHDOG_PERIOD: std::time::Duration = std::time::Duration::fro
 /// `use_sim_time` (zero until the first clock message, so input ages never
 /// mix the two time bases).
 fn now_s(node: &RosNode) -> f64 {
-    crate::ros::msg::time_to_secs(&node.now_or_zero())
+    adaptive_los_ros::msg::time_to_secs(&node.now_or_zero())
 }
 
 fn runtime() -> Result<tokio::runtime::Runtime, NodeError> {
-    Ok(crate::ros::middleware::tokio_runtime()?)
+    Ok(adaptive_los_ros::middleware::tokio_runtime()?)
 }
 
 /// Failed publishes since start, every topic (the guidance diagnostics
@@ -295,7 +295,7 @@ const PUBLISH_LOG_PERIOD_S: f64 = 5.0;
 /// [`PUBLISH_LOG_PERIOD_S`] per topic, with the number held back, as the
 /// other repeated WARNs; publishing never stops the loop.
 fn published<E: std::fmt::Display>(topic: &'static str, r: Result<(), E>) {
-    use crate::node::rate_limit::{RateLimiter, Verdict};
+    use adaptive_los_logic::rate_limit::{RateLimiter, Verdict};
     use std::sync::{Mutex, OnceLock};
     static LIMITER: OnceLock<(std::time::Instant, Mutex<RateLimiter<&'static str>>)> =
         OnceLock::new();

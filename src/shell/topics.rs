@@ -2,11 +2,11 @@
 //! the event loops create their endpoints under these names, `--help` lists
 //! them, and `msg_config/topics.yaml` says the same (a test keeps it so).
 
-use crate::ros::{Publisher, Subscription};
+use adaptive_los_ros::{Publisher, Subscription};
 
-use crate::ros::msg::RosMessage;
-use crate::ros::qos::{self, QosProfile};
-use crate::ros::{RosError, RosNode};
+use adaptive_los_ros::msg::RosMessage;
+use adaptive_los_ros::qos::{self, QosProfile};
+use adaptive_los_ros::{RosError, RosNode};
 
 /// Whether a node subscribes to a topic or publishes it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -48,7 +48,7 @@ const fn topic(
     }
 }
 
-/// The three QoS profiles of the product's topics (see [`crate::ros::qos`]).
+/// The three QoS profiles of the product's topics (see [`adaptive_los_ros::qos`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TopicQos {
     /// Best-effort keep-last 10 (subscriptions: match every publisher).

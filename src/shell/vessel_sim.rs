@@ -5,8 +5,8 @@
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
-use crate::ros::{Publisher, Subscription};
 use adaptive_los_core::HullParams;
+use adaptive_los_ros::{Publisher, Subscription};
 use futures::StreamExt;
 use ros2_client::ros2::LogLevel;
 
@@ -16,17 +16,17 @@ use super::{
     build_node, context_or_signal, lock, prepare, published, runtime, DdsLife, LifeEnd, NodeError,
     FRAME_ID, SIM_NODE_NAME, WATCHDOG_PERIOD,
 };
-use crate::node::frames::{quaternion_of_heading, WorldFrame};
-use crate::node::rate_limit::{RateLimiter, Verdict};
-use crate::node::vessel_sim::faults::DelayLine;
-use crate::node::vessel_sim::{SimConfig, SimNode, SimOutput};
-use crate::ros::msg::{
+use adaptive_los_logic::frames::{quaternion_of_heading, WorldFrame};
+use adaptive_los_logic::rate_limit::{RateLimiter, Verdict};
+use adaptive_los_logic::vessel_sim::faults::DelayLine;
+use adaptive_los_logic::vessel_sim::{SimConfig, SimNode, SimOutput};
+use adaptive_los_ros::msg::{
     time_from_secs, Clock, Float64, Header, Odometry, Point, PointStamped, Pose,
     PoseWithCovariance, Quaternion, Twist, TwistStamped, TwistWithCovariance, Vector3,
     Vector3Stamped,
 };
-use crate::ros::watchdog::{DdsHealth, DdsWatchdog};
-use crate::ros::{shutdown, RosArgs, RosError, RosNode};
+use adaptive_los_ros::watchdog::{DdsHealth, DdsWatchdog};
+use adaptive_los_ros::{shutdown, RosArgs, RosError, RosNode};
 
 /// What `vessel_sim_node --help` says.
 pub const SIM_HELP: NodeHelp = NodeHelp {
@@ -61,7 +61,7 @@ fn load_vessel_file(path: &str) -> Result<Option<HullParams>, NodeError> {
     }
     std::fs::read_to_string(path)
         .map_err(|e| e.to_string())
-        .and_then(|text| crate::sim::hull_from_yaml(&text).map_err(|e| e.to_string()))
+        .and_then(|text| adaptive_los_offline::hull_from_yaml(&text).map_err(|e| e.to_string()))
         .map(Some)
         .map_err(|e| {
             let one_line = e.split_whitespace().collect::<Vec<_>>().join(" ");

@@ -14,13 +14,13 @@ use std::process::{Child, Command, ExitStatus, Stdio};
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::{Duration, Instant};
 
-use adaptive_los::ros::context::{create_context, ContextConfig, DiscoveryRange};
-use adaptive_los::ros::msg::{
+use adaptive_los_ros::context::{create_context, ContextConfig, DiscoveryRange};
+use adaptive_los_ros::msg::{
     time_from_secs, time_to_secs, DiagnosticArray, Float64, Header, Path, Point, PointStamped,
     Pose, PoseStamped, Quaternion, Time, Twist, TwistStamped, Vector3, Vector3Stamped,
 };
-use adaptive_los::ros::{qos, NodeBuilder, RosArgs, RosMessage, RosNode};
-use adaptive_los::ros::{Publisher, Subscription};
+use adaptive_los_ros::{qos, NodeBuilder, RosArgs, RosMessage, RosNode};
+use adaptive_los_ros::{Publisher, Subscription};
 use futures::StreamExt;
 use serde::{Deserialize, Serialize};
 

@@ -6,13 +6,13 @@
 
 #![allow(dead_code)]
 
-use adaptive_los::node::guidance::{
+use adaptive_los_core::{AnyOutput, PointNed};
+use adaptive_los_logic::guidance::{
     output_is_finite, GuidanceConfig, GuidanceNode, NoStep, RelativeVelocity,
 };
-use adaptive_los::node::vessel_sim::faults::DelayLine;
-use adaptive_los::node::vessel_sim::{SimConfig, SimNode, SimOutput};
-use adaptive_los::node::Report;
-use adaptive_los_core::{AnyOutput, PointNed};
+use adaptive_los_logic::vessel_sim::faults::DelayLine;
+use adaptive_los_logic::vessel_sim::{SimConfig, SimNode, SimOutput};
+use adaptive_los_logic::Report;
 
 pub const DT: f64 = 0.05;
 

@@ -1,0 +1,341 @@
+//! Colours, curves, axes and the two chart kinds (time panel, equal-scale
+//! North-East chart) that every figure shares.
+
+use adaptive_los_core::LawKind;
+use plotters::coord::types::RangedCoordf64;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+
+use super::{Drawn, OrMessage, FONT};
+
+pub(super) const BLUE_: RGBColor = RGBColor(31, 119, 180);
+pub(super) const ORANGE_: RGBColor = RGBColor(255, 127, 14);
+pub(super) const GREEN_: RGBColor = RGBColor(44, 160, 44);
+pub(super) const RED_: RGBColor = RGBColor(214, 39, 40);
+pub(super) const PURPLE_: RGBColor = RGBColor(148, 103, 189);
+pub(super) const GREY_: RGBColor = RGBColor(110, 110, 110);
+
+/// Colour of each law in the comparison.
+pub(super) fn law_color(k: LawKind) -> RGBColor {
+    match k {
+        LawKind::Adaptive => BLUE_,
+        LawKind::Los => RED_,
+        LawKind::Ilos => GREEN_,
+        LawKind::Alos => PURPLE_,
+    }
+}
+
+/// One curve of a panel.
+pub(super) struct Curve<'a> {
+    pub(super) label: &'a str,
+    pub(super) ys: &'a [f64],
+    pub(super) color: RGBColor,
+    pub(super) dashed: bool,
+}
+
+impl<'a> Curve<'a> {
+    pub(super) fn solid(label: &'a str, ys: &'a [f64], color: RGBColor) -> Self {
+        Self {
+            label,
+            ys,
+            color,
+            dashed: false,
+        }
+    }
+
+    pub(super) fn dashed(label: &'a str, ys: &'a [f64], color: RGBColor) -> Self {
+        Self {
+            label,
+            ys,
+            color,
+            dashed: true,
+        }
+    }
+
+    pub(super) fn drawable(&self) -> bool {
+        self.ys.iter().any(|y| y.is_finite())
+    }
+}
+
+/// (min, max) of the finite values, padded so that a flat line still gets a
+/// visible range.
+pub(super) fn padded_range<'a>(values: impl Iterator<Item = &'a f64>) -> Option<(f64, f64)> {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        });
+    if !lo.is_finite() {
+        return None;
+    }
+    let span = hi - lo;
+    let pad = if span > 1e-9 * lo.abs().max(hi.abs()).max(1e-12) {
+        0.06 * span
+    } else {
+        0.1 * lo.abs().max(1.0)
+    };
+    Some((lo - pad, hi + pad))
+}
+
+/// Axis tick text: as few decimals as the value needs (at most 3).
+pub(super) fn tick(v: &f64) -> String {
+    let mut s = format!("{v:.3}");
+    while s.contains('.') && (s.ends_with('0') || s.ends_with('.')) {
+        s.pop();
+    }
+    if s == "-0" {
+        s = "0".into();
+    }
+    s
+}
+
+pub(super) fn line_style(color: RGBColor, width: u32) -> ShapeStyle {
+    ShapeStyle {
+        color: color.to_rgba(),
+        filled: false,
+        stroke_width: width,
+    }
+}
+
+/// Finite runs of (x, y) points; NaN breaks the line.
+pub(super) fn finite_runs<'a>(xs: &'a [f64], ys: &'a [f64]) -> Vec<Vec<(f64, f64)>> {
+    let mut runs = Vec::new();
+    let mut cur = Vec::new();
+    for (&x, &y) in xs.iter().zip(ys) {
+        if x.is_finite() && y.is_finite() {
+            cur.push((x, y));
+        } else if !cur.is_empty() {
+            runs.push(std::mem::take(&mut cur));
+        }
+    }
+    if !cur.is_empty() {
+        runs.push(cur);
+    }
+    runs
+}
+
+/// A chart on f64 axes, as every figure draws.
+pub(super) type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// The grid, tick labels and axis titles of a time panel or a North-East
+/// chart.
+pub(super) fn draw_mesh<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    x_desc: &str,
+    y_desc: &str,
+) -> Drawn {
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
+        .label_style((FONT, 14))
+        .axis_desc_style((FONT, 15))
+        .bold_line_style(BLACK.mix(0.12))
+        .light_line_style(BLACK.mix(0.04))
+        .max_light_lines(2)
+        .draw()
+        .msg()
+}
+
+/// The legend box at `position`, on a white background of opacity
+/// `background`, in `font_px` text.
+pub(super) fn draw_legend<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    position: SeriesLabelPosition,
+    background: f64,
+    font_px: u32,
+) -> Drawn {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(background))
+        .border_style(BLACK.mix(0.3))
+        .label_font((FONT, font_px))
+        .draw()
+        .msg()
+}
+
+/// A time-series panel: title, unit, curves over `t`.
+pub(super) fn time_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    unit: &str,
+    t: &[f64],
+    curves: &[Curve<'_>],
+) -> Drawn {
+    let shown: Vec<&Curve<'_>> = curves.iter().filter(|c| c.drawable()).collect();
+    let (t0, t1) = (
+        t.first().copied().unwrap_or(0.0),
+        t.last()
+            .copied()
+            .unwrap_or(1.0)
+            .max(t.first().copied().unwrap_or(0.0) + 1e-9),
+    );
+    let (y0, y1) = padded_range(shown.iter().flat_map(|c| c.ys.iter())).unwrap_or((-1.0, 1.0));
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, (FONT, 20).into_font().style(FontStyle::Bold))
+        .margin(10)
+        .x_label_area_size(34)
+        .y_label_area_size(66)
+        .build_cartesian_2d(t0..t1, y0..y1)
+        .msg()?;
+    draw_mesh(&mut chart, "t (s)", unit)?;
+    for c in &shown {
+        let color = c.color;
+        let style = line_style(color, 2);
+        for (i, run) in finite_runs(t, c.ys).into_iter().enumerate() {
+            let anno = if c.dashed {
+                chart
+                    .draw_series(DashedLineSeries::new(run, 9, 6, style))
+                    .msg()?
+            } else {
+                chart.draw_series(LineSeries::new(run, style)).msg()?
+            };
+            if i == 0 {
+                anno.label(c.label).legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 22, y)], line_style(color, 2))
+                });
+            }
+        }
+    }
+    if shown.is_empty() {
+        let style = (FONT, 16).into_font().color(&GREY_);
+        let msg = "not computed by this law";
+        let (w, h) = area.dim_in_pixel();
+        let (tw, _) = area.estimate_text_size(msg, &style).msg()?;
+        area.draw(&Text::new(
+            msg,
+            ((w.saturating_sub(tw) / 2) as i32, (h / 2) as i32),
+            style,
+        ))
+        .msg()?;
+        return Ok(());
+    }
+    draw_legend(&mut chart, SeriesLabelPosition::UpperRight, 0.85, 14)?;
+    Ok(())
+}
+
+/// Ranges (east, north) that cover the points with equal metres per pixel
+/// on both axes of a plot area of `px` pixels.
+pub(super) fn equal_aspect(
+    east: (f64, f64),
+    north: (f64, f64),
+    px: (f64, f64),
+) -> ((f64, f64), (f64, f64)) {
+    let (mut e0, mut e1) = east;
+    let (mut n0, mut n1) = north;
+    let (we, wn) = ((e1 - e0).max(1.0), (n1 - n0).max(1.0));
+    let m_per_px = (we / px.0).max(wn / px.1);
+    let (ce, cn) = (0.5 * (e0 + e1), 0.5 * (n0 + n1));
+    e0 = ce - 0.5 * m_per_px * px.0;
+    e1 = ce + 0.5 * m_per_px * px.0;
+    n0 = cn - 0.5 * m_per_px * px.1;
+    n1 = cn + 0.5 * m_per_px * px.1;
+    ((e0, e1), (n0, n1))
+}
+
+pub(super) const TRAJ_LABEL_X: u32 = 40;
+pub(super) const TRAJ_LABEL_Y: u32 = 70;
+pub(super) const TRAJ_MARGIN: u32 = 12;
+pub(super) const TRAJ_CAPTION: u32 = 34;
+
+/// A North-East chart (East to the right, North up) with equal scales.
+pub(super) fn ne_chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    title: &str,
+    east: (f64, f64),
+    north: (f64, f64),
+) -> Result<Chart<'a, DB>, String> {
+    let (w, h) = area.dim_in_pixel();
+    let px = (
+        f64::from(w.saturating_sub(TRAJ_LABEL_Y + 2 * TRAJ_MARGIN).max(10)),
+        f64::from(
+            h.saturating_sub(TRAJ_LABEL_X + 2 * TRAJ_MARGIN + TRAJ_CAPTION)
+                .max(10),
+        ),
+    );
+    let pad = |(a, b): (f64, f64)| {
+        let p = 0.05 * (b - a).max(10.0);
+        (a - p, b + p)
+    };
+    let (e, n) = equal_aspect(pad(east), pad(north), px);
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, (FONT, 22).into_font().style(FontStyle::Bold))
+        .margin(TRAJ_MARGIN)
+        .x_label_area_size(TRAJ_LABEL_X)
+        .y_label_area_size(TRAJ_LABEL_Y)
+        .build_cartesian_2d(e.0..e.1, n.0..n.1)
+        .msg()?;
+    draw_mesh(&mut chart, "East (m)", "North (m)")?;
+    Ok(chart)
+}
+
+pub(super) fn range_of(values: &[&[f64]]) -> (f64, f64) {
+    values
+        .iter()
+        .flat_map(|v| v.iter())
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        })
+}
+
+/// The path polyline, from the first waypoint through every waypoint and
+/// on along the last segment's extension to `extend_to` (North, East).
+pub(super) fn path_points(
+    waypoints_ne: &[[f64; 2]],
+    extend_to: Option<(f64, f64)>,
+) -> Vec<(f64, f64)> {
+    let mut pts: Vec<(f64, f64)> = waypoints_ne.iter().map(|w| (w[1], w[0])).collect();
+    if let (Some((n, e)), [.., a, b]) = (extend_to, waypoints_ne) {
+        // Project the particle's last position on the last segment's line.
+        let (dn, de) = (b[0] - a[0], b[1] - a[1]);
+        let len2 = dn * dn + de * de;
+        if len2 > 0.0 {
+            let s = ((n - a[0]) * dn + (e - a[1]) * de) / len2;
+            if s > 1.0 {
+                pts.push((a[1] + s * de, a[0] + s * dn));
+            }
+        }
+    }
+    pts
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plot::{register_fonts, FONT};
+
+    /// The embedded font renders glyphs into a bitmap: no system font is
+    /// involved anywhere.
+    #[test]
+    fn embedded_font_draws_text_without_system_fonts() {
+        register_fonts().unwrap();
+        let (w, h) = (200u32, 60u32);
+        let mut buf = vec![255u8; (w * h * 3) as usize];
+        {
+            let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+            root.draw(&Text::new("θy est. 12.5", (5, 10), (FONT, 24).into_font()))
+                .unwrap();
+            root.present().unwrap();
+        }
+        let inked = buf.chunks(3).filter(|p| p != &[255, 255, 255]).count();
+        assert!(inked > 200, "only {inked} pixels of text");
+        // Anti-aliased glyph edges: grey levels, not just black and white.
+        assert!(buf.chunks(3).any(|p| p[0] > 30 && p[0] < 220));
+    }
+
+    #[test]
+    fn ticks_and_ranges() {
+        assert_eq!(tick(&250.0), "250");
+        assert_eq!(tick(&0.25), "0.25");
+        assert_eq!(tick(&-0.0), "0");
+        assert_eq!(padded_range([1.0, 1.0].iter()), Some((0.9, 1.1)));
+        assert_eq!(padded_range([f64::NAN].iter()), None);
+        let ((e0, e1), (n0, n1)) = equal_aspect((0.0, 100.0), (0.0, 10.0), (200.0, 100.0));
+        assert!(((e1 - e0) / 200.0 - (n1 - n0) / 100.0).abs() < 1e-12);
+    }
+}
