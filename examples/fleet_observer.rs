@@ -18,6 +18,10 @@
 //!
 //! Prints `READY` once its subscriptions exist.
 
+// No panics on input or config paths: `?` and typed errors instead (tests
+// may unwrap).
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
+
 use std::collections::BTreeMap;
 use std::io::Write;
 use std::pin::Pin;
@@ -152,7 +156,13 @@ fn main() {
         env_logger::Env::default().default_filter_or("warn,rustdds=error,ros2_client=error"),
     )
     .init();
-    let rt = adaptive_los_ros::middleware::tokio_runtime().expect("tokio runtime");
+    let rt = match adaptive_los_ros::middleware::tokio_runtime() {
+        Ok(rt) => rt,
+        Err(e) => {
+            eprintln!("fleet_observer: tokio runtime: {e}");
+            std::process::exit(2);
+        }
+    };
     if let Err(e) = rt.block_on(run()) {
         eprintln!("fleet_observer: {e}");
         std::process::exit(2);

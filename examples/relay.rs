@@ -21,6 +21,10 @@
 //!
 //! Prints `READY <node>` once set up; exits 0 on SIGINT/SIGTERM.
 
+// No panics on input or config paths: `?` and typed errors instead (tests
+// may unwrap).
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
+
 use std::io::Write;
 
 use adaptive_los_ros::{
@@ -79,7 +83,13 @@ fn main() {
         env_logger::Env::default().default_filter_or("warn,rustdds=error"),
     )
     .init();
-    let rt = adaptive_los_ros::middleware::tokio_runtime().expect("tokio runtime");
+    let rt = match adaptive_los_ros::middleware::tokio_runtime() {
+        Ok(rt) => rt,
+        Err(e) => {
+            eprintln!("relay: tokio runtime: {e}");
+            std::process::exit(2);
+        }
+    };
     if let Err(e) = rt.block_on(run()) {
         eprintln!("relay: {e}");
         std::process::exit(2);

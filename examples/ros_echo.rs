@@ -18,6 +18,10 @@
 //! cargo run --example ros_echo -- --ros-args -r __node:=echo -p gain:=3.0
 //! ```
 
+// No panics on input or config paths: `?` and typed errors instead (tests
+// may unwrap).
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
+
 use std::io::Write;
 use std::time::Duration;
 

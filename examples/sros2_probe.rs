@@ -38,6 +38,10 @@
 //! Prints `READY <node>` once set up; exits 0 on SIGINT/SIGTERM (with
 //! `--latency`, after its N answers).
 
+// No panics on input or config paths: `?` and typed errors instead (tests
+// may unwrap).
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
+
 use std::io::Write;
 use std::time::Duration;
 
@@ -56,7 +60,7 @@ fn say(line: &str) {
     out.flush().ok();
 }
 
-async fn run() -> Result<(), RosError> {
+async fn run() -> anyhow::Result<()> {
     let planning = std::env::args().any(|a| a == "--publish-path");
     let args = RosArgs::from_env(if planning { "planner" } else { "monitor" }, "/vessel")?;
     let publish_position = args.rest.iter().any(|a| a == "--publish-position");
@@ -65,28 +69,22 @@ async fn run() -> Result<(), RosError> {
             args.rest
                 .get(i + 1)
                 .and_then(|n| n.parse::<usize>().ok())
-                .ok_or_else(|| RosError::Node {
-                    node: "sros2_probe".into(),
-                    reason: "--latency needs a number of answers".into(),
-                })?,
+                .ok_or_else(|| anyhow::anyhow!("--latency needs a number of answers"))?,
         ),
         None => None,
     };
     if let Some(rounds) = latency_rounds {
-        return latency(args, rounds).await;
+        return Ok(latency(args, rounds).await?);
     }
     if let Some(i) = args.rest.iter().position(|a| a == "--publish-path") {
         let latched = match args.rest.get(i + 1).map(String::as_str) {
             Some("latched") => true,
             Some("volatile") => false,
             _ => {
-                return Err(RosError::Node {
-                    node: "sros2_probe".into(),
-                    reason: "--publish-path needs volatile or latched".into(),
-                })
+                anyhow::bail!("--publish-path needs volatile or latched")
             }
         };
-        return planner(args, latched).await;
+        return Ok(planner(args, latched).await?);
     }
     let mut node = NodeBuilder::new(args).parameter_services(false).build()?;
     let sub = qos::subscription;
@@ -315,7 +313,13 @@ fn main() {
         env_logger::Env::default().default_filter_or("warn,rustdds=error"),
     )
     .init();
-    let rt = adaptive_los_ros::middleware::tokio_runtime().expect("tokio runtime");
+    let rt = match adaptive_los_ros::middleware::tokio_runtime() {
+        Ok(rt) => rt,
+        Err(e) => {
+            eprintln!("sros2_probe: tokio runtime: {e}");
+            std::process::exit(2);
+        }
+    };
     if let Err(e) = rt.block_on(run()) {
         eprintln!("sros2_probe: {e}");
         std::process::exit(2);

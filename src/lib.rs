@@ -6,6 +6,10 @@
 //! The layers below are crates of this workspace, each depending only on
 //! those below it; their map is in `docs/ARCHITECTURE.md`.
 
+// No panics on input or config paths: `?` and typed errors instead (tests
+// may unwrap).
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
+
 pub mod shell;
 
 /// The guidance core, re-exported so users get the same version.

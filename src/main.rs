@@ -1,5 +1,9 @@
 //! `adaptive_los`: offline simulator and tools around the guidance core.
 
+// No panics on input or config paths: `?` and typed errors instead (tests
+// may unwrap).
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
+
 use std::path::PathBuf;
 
 use adaptive_los::adaptive_los_core::{HullParams, LawKind};

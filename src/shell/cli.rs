@@ -13,11 +13,15 @@ use log::{Level, LevelFilter, Log, Metadata, Record};
 use super::topics::{self, TopicSpec};
 use super::NodeError;
 use adaptive_los_params::{render_help, wrap_text, ParamTable, USE_SIM_TIME_DESCRIPTION};
+use adaptive_los_ros::log_targets::{self, is_harmless};
 use adaptive_los_ros::RosArgs;
 
 /// Default `RUST_LOG` filter of the nodes: our events at INFO, the
-/// middleware's only when something is wrong.
-pub const DEFAULT_LOG_FILTER: &str = "info,rustdds=error,ros2_client=warn,zenoh=warn";
+/// middleware's only when something is wrong
+/// ([`log_targets::MIDDLEWARE_DEFAULT`]).
+pub fn default_log_filter() -> String {
+    format!("info,{}", log_targets::MIDDLEWARE_DEFAULT)
+}
 
 /// What a node binary says about itself in `--help`.
 pub struct NodeHelp {
@@ -167,19 +171,20 @@ pub fn log_levels(given: &[String], node_logger: &str) -> Result<LogLevels, Node
         match logger {
             None => out.node = Some(lvl),
             Some(l) if l == node_logger => out.node = Some(lvl),
-            Some("rustdds") => out.middleware.push(("rustdds", lvl)),
-            Some("ros2_client") => out.middleware.push(("ros2_client", lvl)),
-            Some("zenoh") => out.middleware.push(("zenoh", lvl)),
-            Some(_) => {}
+            Some(l) => {
+                if let Some(m) = log_targets::MIDDLEWARE.iter().find(|m| **m == l) {
+                    out.middleware.push((m, lvl));
+                }
+            }
         }
     }
     Ok(out)
 }
 
-/// The console filter: `RUST_LOG` or [`DEFAULT_LOG_FILTER`], then what
+/// The console filter: `RUST_LOG` or [`default_log_filter`], then what
 /// `--log-level` asked for.
 pub fn filter_spec(levels: &LogLevels) -> String {
-    let mut spec = std::env::var("RUST_LOG").unwrap_or_else(|_| DEFAULT_LOG_FILTER.to_string());
+    let mut spec = std::env::var("RUST_LOG").unwrap_or_else(|_| default_log_filter());
     if let Some(l) = levels.node {
         for target in ["adaptive_los", "adaptive_los_core"] {
             spec.push_str(&format!(",{target}={l}"));
@@ -189,43 +194,6 @@ pub fn filter_spec(levels: &LogLevels) -> String {
         spec.push_str(&format!(",{target}={l}"));
     }
     spec
-}
-
-/// Upstream messages that are normal for this product and demoted to
-/// DEBUG: (target, text the message contains). Each is explained in the
-/// README ("A quiet console").
-const HARMLESS: &[(&str, &str)] = &[
-    // ros2-client compares ROS_DISTRO with the distribution it was built
-    // for; a pure-Rust build has no ROS install, so nothing sets it.
-    ("ros2_client::distributions", "ROS_DISTRO is not set"),
-    // ros2-client's spinner reads /clock typed builtin_interfaces/Time,
-    // which no ROS publisher uses; our rosgraph_msgs/Clock endpoints on the
-    // same topic make RustDDS report the two local definitions. The bytes
-    // are the same (a Clock is one Time), and we read /clock ourselves.
-    (
-        "rustdds::discovery::discovery_db",
-        "Inconsistent topic update",
-    ),
-    // Dropping the entities of a participant whose event loops have died
-    // (the watchdog found them gone and the node says so at ERROR; see
-    // `ros::watchdog`): each removal finds the loop's channel closed.
-    ("rustdds::dds::pubsub", "TrySendError::Disconnected"),
-    // A Zenoh session that opens before its router is up (the node waits
-    // for one and says so itself).
-    (
-        "zenoh::net::runtime::orchestrator",
-        "Scouting delay elapsed before start conditions are met",
-    ),
-];
-
-/// Whether a record is one of [`HARMLESS`].
-pub fn is_harmless(target: &str, message: &str) -> bool {
-    HARMLESS.iter().any(|(t, text)| {
-        target.starts_with(t)
-            && message.contains(text)
-            && (!text.starts_with("Inconsistent")
-                || message.contains("Time_") && message.contains("Clock_"))
-    })
 }
 
 /// Upstream WARN and ERROR lines from one call site are printed at most
@@ -265,7 +233,8 @@ impl FloodLimiter {
     }
 }
 
-/// The console logger: `env_logger` with [`HARMLESS`] messages demoted and
+/// The console logger: `env_logger` with the middleware's harmless messages
+/// ([`is_harmless`]) demoted and
 /// upstream floods limited ([`FloodLimiter`]).
 struct Quiet {
     inner: env_logger::Logger,
@@ -400,23 +369,5 @@ mod tests {
             log_levels(&["fatal".into()], "n").unwrap().node,
             Some(LevelFilter::Error)
         );
-    }
-
-    #[test]
-    fn only_the_known_messages_are_demoted() {
-        assert!(is_harmless(
-            "ros2_client::distributions",
-            "ROS_DISTRO is not set; ros2-client was built for 'jazzy'."
-        ));
-        assert!(is_harmless(
-            "rustdds::discovery::discovery_db",
-            "Inconsistent topic update from GUID: type was: \"builtin_interfaces::msg::dds_::Time_\" new type: \"rosgraph_msgs::msg::dds_::Clock_\""
-        ));
-        // Any other inconsistency is still an error on the console.
-        assert!(!is_harmless(
-            "rustdds::discovery::discovery_db",
-            "Inconsistent topic update from GUID: type was: \"std_msgs::msg::dds_::Float64_\" new type: \"std_msgs::msg::dds_::String_\""
-        ));
-        assert!(!is_harmless("adaptive_los::shell", "ROS_DISTRO is not set"));
     }
 }

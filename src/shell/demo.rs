@@ -91,6 +91,7 @@ impl Drop for Children {
         for c in &mut self.0 {
             let pid = rustix::process::Pid::from_raw(c.id() as i32);
             if let Some(pid) = pid {
+                // Err: it has already ended (ESRCH), which is what we want.
                 let _ = rustix::process::kill_process(pid, rustix::process::Signal::TERM);
             }
         }
@@ -103,6 +104,7 @@ impl Drop for Children {
                 std::thread::sleep(Duration::from_millis(20));
             }
             if let Ok(None) = c.try_wait() {
+                // Best effort in a destructor: nothing is left to tell.
                 let _ = c.kill();
                 let _ = c.wait();
             }
@@ -199,8 +201,7 @@ pub fn run_demo(opts: &DemoOptions) -> Result<DemoResult, NodeError> {
 
 /// The shipped Otter scenario (its current and start go to the sim node).
 fn otter_scenario() -> Result<Scenario, NodeError> {
-    Scenario::from_yaml(OTTER_SCENARIO_YAML)
-        .map_err(|e| NodeError::Config(format!("the built-in Otter scenario: {e}")))
+    Scenario::from_yaml(OTTER_SCENARIO_YAML).map_err(NodeError::Scenario)
 }
 
 async fn watch(opts: &DemoOptions) -> Result<DemoResult, NodeError> {
@@ -231,11 +232,12 @@ async fn watch(opts: &DemoOptions) -> Result<DemoResult, NodeError> {
         while r.t_s < opts.duration_s {
             tokio::select! {
                 _ = tokio::time::sleep_until(deadline) => {
-                    return Err(NodeError::Config(format!(
-                        "demo: {} after {:.0} s of wall time (simulated time reached {:.1} s); see the logs in {}",
-                        if got_any { "too slow" } else { "no data from the guidance node" },
-                        wall_budget.as_secs_f64(), r.t_s, opts.log_dir.display()
-                    )));
+                    return Err(NodeError::DemoTimeout {
+                        got_data: got_any,
+                        waited_s: wall_budget.as_secs_f64(),
+                        sim_t_s: r.t_s,
+                        log_dir: opts.log_dir.clone(),
+                    });
                 }
                 Some(msg) = errs.next() => {
                     let Some(m) = received(msg, "tracking_error", &mut lost) else { continue };

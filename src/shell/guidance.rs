@@ -144,6 +144,7 @@ async fn run_dds_life(
     );
     let (finalized_tx, finalized) = tokio::sync::oneshot::channel();
     let services = tokio::spawn(lifecycle.serve(callback, move || {
+        // Err: the loop has already ended and waits for nothing.
         let _ = finalized_tx.send(());
     }));
     let result = guidance_loop(&mut node, core, &io, signals, finalized, &watchdog).await;
@@ -152,7 +153,7 @@ async fn run_dds_life(
     // spinner, then the participant, so nothing is torn down under a
     // running event loop.
     services.abort();
-    let _ = services.await;
+    adaptive_los_ros::shutdown::reap(services, "the lifecycle services").await;
     node.shutdown(spinner).await;
     result
 }

@@ -13,7 +13,7 @@ mod input_log;
 pub mod topics;
 mod vessel_sim;
 
-pub use cli::DEFAULT_LOG_FILTER;
+pub use cli::default_log_filter;
 pub use guidance::{guidance_main, GUIDANCE_HELP};
 pub use vessel_sim::{sim_main, SIM_HELP};
 
@@ -43,12 +43,46 @@ pub enum NodeError {
     /// A program argument the node does not know (exit code 2).
     #[error("{0}")]
     Usage(String),
-    /// Invalid parameter at start-up (exit code 2).
-    #[error("invalid parameter: {0}")]
-    Config(String),
-    /// Invalid parameter value at start-up (exit code 2).
+    /// A parameter given at start-up that cannot be taken (exit code 2).
+    #[error("invalid parameter: {name}: {source}")]
+    Assign {
+        /// The parameter.
+        name: String,
+        /// Why.
+        #[source]
+        source: ParamError,
+    },
+    /// Invalid configuration at start-up (exit code 2).
     #[error("invalid parameter: {0}")]
     Param(#[from] ParamError),
+    /// The hull file `vessel_file` names (exit code 2).
+    #[error("invalid parameter: vessel_file {path}: {source}")]
+    VesselFile {
+        /// The file.
+        path: String,
+        /// Why it cannot be used.
+        #[source]
+        source: HullFileError,
+    },
+    /// A built-in scenario that does not load (exit code 2).
+    #[error("the built-in Otter scenario: {0}")]
+    Scenario(#[source] adaptive_los_offline::SimError),
+    /// The demo's monitor did not reach the end in its wall-time budget.
+    #[error(
+        "demo: {} after {waited_s:.0} s of wall time (simulated time reached {sim_t_s:.1} s); see the logs in {}",
+        if *got_data { "too slow" } else { "no data from the guidance node" },
+        log_dir.display()
+    )]
+    DemoTimeout {
+        /// Whether any output of the guidance node arrived.
+        got_data: bool,
+        /// The budget, s of wall time.
+        waited_s: f64,
+        /// How far the simulation got, s.
+        sim_t_s: f64,
+        /// Where the nodes' logs are.
+        log_dir: std::path::PathBuf,
+    },
     /// ROS argument parsing.
     #[error(transparent)]
     Args(#[from] adaptive_los_ros::ArgsError),
@@ -65,13 +99,26 @@ impl NodeError {
     pub fn exit_code(&self) -> i32 {
         match self {
             NodeError::Usage(_)
-            | NodeError::Config(_)
+            | NodeError::Assign { .. }
             | NodeError::Param(_)
+            | NodeError::VesselFile { .. }
+            | NodeError::Scenario(_)
             | NodeError::Args(_) => 2,
             NodeError::Ros(RosError::Parameter { .. }) => 2,
             _ => 1,
         }
     }
+}
+
+/// A hull file that cannot be used.
+#[derive(Debug, Error)]
+pub enum HullFileError {
+    /// It cannot be read.
+    #[error(transparent)]
+    Read(#[from] std::io::Error),
+    /// It is not a valid hull.
+    #[error(transparent)]
+    Invalid(#[from] adaptive_los_offline::SimError),
 }
 
 /// Runs a node binary's main and ends the process with its exit code: 0,
@@ -80,7 +127,13 @@ pub fn exit_with(binary: &str, result: Result<(), NodeError>) -> ! {
     match result {
         Ok(()) => std::process::exit(0),
         Err(e) => {
-            eprintln!("{binary}: {e}");
+            // One line: a YAML error's text may span several.
+            let line = e
+                .to_string()
+                .split_whitespace()
+                .collect::<Vec<_>>()
+                .join(" ");
+            eprintln!("{binary}: {line}");
             std::process::exit(e.exit_code());
         }
     }
@@ -117,14 +170,17 @@ fn prepare<C: ParamTable + std::fmt::Debug, I: IntoIterator<Item = String>>(
             // any participant exists (whose threads would log as it ends).
             if value.as_bool().is_none() {
                 let reason = format!("must be a bool, got {} {value}", value.type_name());
-                return Err(NodeError::Config(format!("{name}: {reason}")));
+                return Err(NodeError::Assign {
+                    name,
+                    source: ParamError::Invalid(reason),
+                });
             }
             continue;
         }
         match config.assign(&name, &value) {
             // The node builder warns about overrides of undeclared names.
             Err(ParamError::Unknown(_)) => {}
-            r => r.map_err(|e| NodeError::Config(format!("{name}: {e}")))?,
+            r => r.map_err(|source| NodeError::Assign { name, source })?,
         }
     }
     config.validate()?;

@@ -13,8 +13,8 @@ use ros2_client::ros2::LogLevel;
 use super::cli::NodeHelp;
 use super::topics::{self, advertise, subscribe};
 use super::{
-    build_node, context_or_signal, lock, prepare, published, runtime, DdsLife, LifeEnd, NodeError,
-    FRAME_ID, SIM_NODE_NAME, WATCHDOG_PERIOD,
+    build_node, context_or_signal, lock, prepare, published, runtime, DdsLife, HullFileError,
+    LifeEnd, NodeError, FRAME_ID, SIM_NODE_NAME, WATCHDOG_PERIOD,
 };
 use adaptive_los_logic::frames::{quaternion_of_heading, WorldFrame};
 use adaptive_los_logic::rate_limit::{RateLimiter, Verdict};
@@ -59,14 +59,14 @@ fn load_vessel_file(path: &str) -> Result<Option<HullParams>, NodeError> {
     if path.is_empty() {
         return Ok(None);
     }
-    std::fs::read_to_string(path)
-        .map_err(|e| e.to_string())
-        .and_then(|text| adaptive_los_offline::hull_from_yaml(&text).map_err(|e| e.to_string()))
-        .map(Some)
-        .map_err(|e| {
-            let one_line = e.split_whitespace().collect::<Vec<_>>().join(" ");
-            NodeError::Config(format!("vessel_file {path}: {one_line}"))
-        })
+    let load = || -> Result<HullParams, HullFileError> {
+        let text = std::fs::read_to_string(path)?;
+        Ok(adaptive_los_offline::hull_from_yaml(&text)?)
+    };
+    load().map(Some).map_err(|source| NodeError::VesselFile {
+        path: path.to_string(),
+        source,
+    })
 }
 
 async fn run_sim(

@@ -35,6 +35,10 @@
 //! trait and the types every law shares) -> [`laws`] -> [`registry`] (all
 //! laws by name); [`vessel`] beside the laws.
 
+// No panics on input or config paths: `?` and typed errors instead (tests
+// may unwrap).
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
+
 pub mod angle;
 pub mod closed_loop;
 pub mod current;

@@ -7,6 +7,10 @@
 //! A layer of the workspace; the map of all of them is the repository's
 //! `docs/ARCHITECTURE.md`.
 
+// No panics on input or config paths: `?` and typed errors instead (tests
+// may unwrap).
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
+
 mod spec;
 mod value;
 
@@ -35,6 +39,9 @@ pub enum ParamError {
     /// names the rule.
     #[error("{0}")]
     Invalid(String),
+    /// The law's parameters refused it (the core's error, kept whole).
+    #[error(transparent)]
+    Law(#[from] adaptive_los_core::GuidanceError),
 }
 
 impl ParamError {
@@ -61,11 +68,5 @@ impl From<&str> for ParamError {
 impl From<String> for ParamError {
     fn from(reason: String) -> Self {
         ParamError::Invalid(reason)
-    }
-}
-
-impl From<adaptive_los_core::GuidanceError> for ParamError {
-    fn from(e: adaptive_los_core::GuidanceError) -> Self {
-        ParamError::Invalid(e.to_string())
     }
 }

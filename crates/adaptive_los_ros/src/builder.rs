@@ -39,7 +39,7 @@ use ros2_client::{NodeName, NodeOptions};
 
 use super::args::RosArgs;
 use super::context::context_from_env;
-use super::error::RosError;
+use super::error::{BackendError, RosError};
 use super::middleware::{Context, Node};
 use super::node::RosNode;
 use super::param_server::{ParamCallback, ParamStore, USE_SIM_TIME};
@@ -220,13 +220,14 @@ impl NodeBuilder {
         let node_name = NodeName::new(&self.args.namespace, &self.args.node_name).map_err(|e| {
             RosError::Node {
                 node: fqn.clone(),
-                reason: e.to_string(),
+                source: e.into(),
             }
         })?;
-        let node = new_node(&context, node_name, enable_rosout).map_err(|e| RosError::Node {
-            node: fqn.clone(),
-            reason: e.to_string(),
-        })?;
+        let node =
+            new_node(&context, node_name, enable_rosout).map_err(|source| RosError::Node {
+                node: fqn.clone(),
+                source,
+            })?;
 
         let descriptors: std::collections::BTreeMap<String, Descriptor> =
             self.declared.into_iter().map(|(n, _, d)| (n, d)).collect();
@@ -260,27 +261,29 @@ impl NodeBuilder {
 /// on both backends; on Zenoh our own `/rosout` writer too (ros2-client's
 /// names records by the base name and stamps them with the wall clock; rcl
 /// uses `namespace.name` and the node's clock).
-fn new_node(context: &Context, name: NodeName, enable_rosout: bool) -> Result<Node, String> {
+fn new_node(context: &Context, name: NodeName, enable_rosout: bool) -> Result<Node, BackendError> {
     let options = NodeOptions::new().start_parameter_services(false);
     match context {
         Context::Dds(c) => c
             .new_node(name, options.enable_rosout(enable_rosout))
             .map(Node::Dds)
-            .map_err(|e| e.to_string()),
+            .map_err(BackendError::from),
         #[cfg(feature = "zenoh")]
         Context::Zenoh(c) => {
             let node = c
                 .new_node(name, options.enable_rosout(false))
-                .map_err(|e| e.to_string())?;
+                .map_err(BackendError::from)?;
             let rosout = if enable_rosout {
                 let qos = super::qos::rosout();
-                let name = ros2_client::Name::parse("/rosout").map_err(|e| e.to_string())?;
+                let name = ros2_client::Name::parse("/rosout").map_err(BackendError::from)?;
                 let log_type = ros2_client::MessageTypeName::new("rcl_interfaces", "Log");
                 let topic = node.create_topic(&name, log_type, &qos);
-                Some(
-                    node.create_publisher(&topic, Some(qos))
-                        .map_err(|e| format!("/rosout writer: {e}"))?,
-                )
+                Some(node.create_publisher(&topic, Some(qos)).map_err(|source| {
+                    RosError::Create {
+                        what: "/rosout writer".to_string(),
+                        source,
+                    }
+                })?)
             } else {
                 None
             };

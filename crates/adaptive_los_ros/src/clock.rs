@@ -208,7 +208,8 @@ impl NodeClock {
             if self.has_started() {
                 return;
             }
-            // Mode switches do not notify; poll now and then as well.
+            // Mode switches do not notify; poll now and then as well (a
+            // timeout is the poll, not a failure).
             let _ = tokio::time::timeout(std::time::Duration::from_millis(200), notified).await;
         }
     }

@@ -105,9 +105,8 @@ pub fn create_publisher<M: RosMessage>(
                 .map_err(create_error)
         }
         #[cfg(feature = "zenoh")]
-        _ => Err(RosError::Node {
-            node: topic.to_string(),
-            reason: "a node and a context of different middlewares".to_string(),
+        _ => Err(RosError::MixedBackends {
+            what: topic.to_string(),
         }),
     }
 }
@@ -129,9 +128,12 @@ where
     Req: ros2_client::Message + Clone + 'static,
     Resp: ros2_client::Message + 'static,
 {
-    let name = Name::new(fqn, service).map_err(|e| RosError::Node {
-        node: fqn.to_string(),
-        reason: format!("service name {service}: {e}"),
+    let name = Name::new(fqn, service).map_err(|e| {
+        RosError::Name(super::names::NameError {
+            kind: "service name",
+            name: format!("{fqn}/{service}"),
+            reason: e.to_string(),
+        })
     })?;
     let type_name = ServiceTypeName::new(package, type_name);
     let create_error = |source| RosError::Create {

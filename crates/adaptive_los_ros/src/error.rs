@@ -4,6 +4,10 @@ use super::args::ArgsError;
 use super::context::ContextError;
 use super::names::NameError;
 
+/// A middleware error, kept as the source whichever backend raised it (DDS
+/// and Zenoh have their own error types).
+pub type BackendError = Box<dyn std::error::Error + Send + Sync>;
+
 /// Anything that can go wrong setting up or running ROS plumbing.
 #[derive(Debug, thiserror::Error)]
 pub enum RosError {
@@ -26,12 +30,20 @@ pub enum RosError {
         source: ros2_client::CreateError,
     },
     /// `ros2-client` refused to create the node.
-    #[error("cannot create node {node}: {reason}")]
+    #[error("cannot create node {node}: {source}")]
     Node {
         /// Fully qualified node name.
         node: String,
-        /// Why.
-        reason: String,
+        /// The middleware's error.
+        #[source]
+        source: BackendError,
+    },
+    /// An entity was asked of a node on another middleware than its
+    /// context's (a bug of the caller).
+    #[error("{what}: the node and the context are of different middlewares")]
+    MixedBackends {
+        /// What was being created.
+        what: String,
     },
     /// A parameter value is unacceptable (wrong type, rejected by the
     /// validator, missing).

@@ -34,6 +34,10 @@
 //!   matches no real ROS publisher; [`clock`] subscribes `rosgraph_msgs/Clock`.
 //! * It does not parse `--ros-args`; [`args`] does.
 
+// No panics on input or config paths: `?` and typed errors instead (tests
+// may unwrap).
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
+
 pub mod args;
 pub mod builder;
 pub mod clock;
@@ -41,6 +45,7 @@ pub mod context;
 pub mod endpoints;
 pub mod error;
 pub mod lifecycle;
+pub mod log_targets;
 pub mod middleware;
 pub mod msg;
 pub mod names;
@@ -63,7 +68,7 @@ pub use context::{
     context_from_env, create_context, create_context_secured, ContextConfig, ContextError,
     DiscoveryRange,
 };
-pub use error::RosError;
+pub use error::{BackendError, RosError};
 pub use middleware::{Context, Publisher, Rmw, Server, Subscription};
 pub use msg::RosMessage;
 pub use node::RosNode;

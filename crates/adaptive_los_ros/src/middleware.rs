@@ -8,6 +8,7 @@
 //! the crate sees only these, so ROS arguments, parameters, sim time and
 //! the lifecycle are one code path on both.
 
+use super::error::BackendError;
 use futures::stream::FusedStream;
 use futures::StreamExt;
 use ros2_client::{MessageInfo, ReadError, RmwRequestId, WriteError};
@@ -427,15 +428,15 @@ where
     /// Send `response` to request `id`.
     ///
     /// # Errors
-    /// The middleware's, as text (the caller only logs it).
-    pub async fn respond(&self, id: RmwRequestId, response: Resp) -> Result<(), String> {
+    /// The middleware's (the caller logs it).
+    pub async fn respond(&self, id: RmwRequestId, response: Resp) -> Result<(), BackendError> {
         match self {
             Server::Dds(s) => s
                 .async_send_response(id, response)
                 .await
-                .map_err(|e| e.to_string()),
+                .map_err(BackendError::from),
             #[cfg(feature = "zenoh")]
-            Server::Zenoh(s) => s.send_response(id, response).map_err(|e| e.to_string()),
+            Server::Zenoh(s) => s.send_response(id, response).map_err(BackendError::from),
         }
     }
 }

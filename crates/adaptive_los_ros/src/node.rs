@@ -394,7 +394,7 @@ impl RosNode {
         if let Some(feed) = late_clock_feed {
             // Its subscription goes before the participant.
             feed.abort();
-            let _ = feed.await;
+            super::shutdown::reap(feed, "the late /clock feed").await;
         }
         // Every entity goes before the participant (fields left to the end
         // of this function would outlive `context`).

@@ -103,6 +103,16 @@ pub async fn drop_entities(entities: Vec<Box<dyn Send>>) {
     }
 }
 
+/// Awaits a task that was just aborted: cancelled is its expected end; a
+/// panic before the abort is a bug, logged as an ERROR rather than lost.
+pub async fn reap<T>(task: tokio::task::JoinHandle<T>, what: &str) {
+    if let Err(e) = task.await {
+        if e.is_panic() {
+            log::error!("{what} panicked: {e}");
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

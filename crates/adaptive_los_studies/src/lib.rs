@@ -7,6 +7,10 @@
 //! A layer of the workspace; the map of all of them is the repository's
 //! `docs/ARCHITECTURE.md`.
 
+// No panics on input or config paths: `?` and typed errors instead (tests
+// may unwrap).
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
+
 pub mod compare;
 pub mod montecarlo;
 pub mod sideslip;

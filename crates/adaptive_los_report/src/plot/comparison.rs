@@ -11,7 +11,7 @@ use super::{draw_err, register_fonts, Drawn, OrMessage, PlotError, COMPARISON_SI
 use adaptive_los_offline::Scenario;
 use adaptive_los_studies::compare::LawRun;
 
-fn draw_comparison<DB: DrawingBackend>(
+fn draw_comparison<DB: DrawingBackend<ErrorType: 'static>>(
     root: &DrawingArea<DB, Shift>,
     runs: &[LawRun],
     waypoints_ne: &[[f64; 2]],

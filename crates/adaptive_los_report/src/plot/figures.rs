@@ -163,7 +163,10 @@ impl FigureRecorder {
     }
 }
 
-fn draw_trajectory<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, d: &FigureData) -> Drawn {
+fn draw_trajectory<DB: DrawingBackend<ErrorType: 'static>>(
+    area: &DrawingArea<DB, Shift>,
+    d: &FigureData,
+) -> Drawn {
     let wp_e: Vec<f64> = d.waypoints_ne.iter().map(|w| w[1]).collect();
     let wp_n: Vec<f64> = d.waypoints_ne.iter().map(|w| w[0]).collect();
     let east = range_of(&[&d.east, &d.particle_east, &wp_e]);
@@ -247,7 +250,7 @@ fn draw_trajectory<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, d: &Figure
 }
 
 /// The title and notes in a box at the top left of `area`'s plot region.
-fn draw_notes<DB: DrawingBackend>(
+fn draw_notes<DB: DrawingBackend<ErrorType: 'static>>(
     area: &DrawingArea<DB, Shift>,
     title: &str,
     notes: &[String],
@@ -294,7 +297,7 @@ fn draw_notes<DB: DrawingBackend>(
     Ok(())
 }
 
-fn draw_figure_page<DB: DrawingBackend>(
+fn draw_figure_page<DB: DrawingBackend<ErrorType: 'static>>(
     root: &DrawingArea<DB, Shift>,
     d: &FigureData,
     title: &str,

@@ -105,7 +105,10 @@ impl HullRecorder {
     }
 }
 
-fn draw_title<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, title: &str) -> Drawn {
+fn draw_title<DB: DrawingBackend<ErrorType: 'static>>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+) -> Drawn {
     let (w, _) = area.dim_in_pixel();
     let style: TextStyle<'_> = (FONT, 26).into_font().style(FontStyle::Bold).into();
     let (tw, _) = area.estimate_text_size(title, &style).msg()?;
@@ -118,7 +121,7 @@ fn draw_title<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, title: &str) ->
 }
 
 /// The path and one or more vessel tracks on a North-East chart.
-fn draw_tracks<DB: DrawingBackend>(
+fn draw_tracks<DB: DrawingBackend<ErrorType: 'static>>(
     area: &DrawingArea<DB, Shift>,
     title: &str,
     waypoints_ne: &[[f64; 2]],
@@ -167,7 +170,7 @@ const ROUTE_MARGIN_M: f64 = 25.0;
 
 const THRUSTER_COLORS: [RGBColor; 4] = [BLUE_, ORANGE_, GREEN_, PURPLE_];
 
-fn draw_hull<DB: DrawingBackend>(
+fn draw_hull<DB: DrawingBackend<ErrorType: 'static>>(
     root: &DrawingArea<DB, Shift>,
     d: &HullData,
     title: &str,
@@ -267,7 +270,7 @@ fn variant_color(v: Variant) -> RGBColor {
     }
 }
 
-fn draw_sideslip<DB: DrawingBackend>(
+fn draw_sideslip<DB: DrawingBackend<ErrorType: 'static>>(
     root: &DrawingArea<DB, Shift>,
     runs: &[SideslipRun],
     waypoints_ne: &[[f64; 2]],

@@ -33,7 +33,7 @@ fn ramp(x: f64) -> RGBColor {
     RGBColor(mix(c0.0, c1.0), mix(c0.1, c1.1), mix(c0.2, c1.2))
 }
 
-fn draw_map<DB: DrawingBackend>(
+fn draw_map<DB: DrawingBackend<ErrorType: 'static>>(
     root: &DrawingArea<DB, Shift>,
     runs: &[McRun],
     summary: &McSummary,
@@ -210,7 +210,7 @@ fn draw_map<DB: DrawingBackend>(
 
 /// Draws the marker of a failed run at `at` (data coordinates on the chart,
 /// pixels on the key).
-fn draw_mark<DB: DrawingBackend, CT: CoordTranslate>(
+fn draw_mark<DB: DrawingBackend<ErrorType: 'static>, CT: CoordTranslate>(
     area: &DrawingArea<DB, CT>,
     cause: FailureCause,
     at: CT::From,

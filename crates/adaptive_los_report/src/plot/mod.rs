@@ -42,16 +42,18 @@ pub(crate) const FONT: &str = "sans-serif";
 /// Failures drawing or writing a figure.
 #[derive(Debug, Error)]
 pub enum PlotError {
-    /// The embedded font could not be registered with plotters.
-    #[error("cannot register the embedded font: {0}")]
-    Font(String),
+    /// The embedded font (this style of DejaVu Sans) could not be
+    /// registered with plotters.
+    #[error("cannot register the embedded font: DejaVu Sans ({0}) is not a valid font")]
+    Font(&'static str),
     /// Drawing or writing the file failed.
-    #[error("cannot draw {path}: {message}")]
+    #[error("cannot draw {path}: {source}")]
     Draw {
         /// The file being written.
         path: String,
-        /// What went wrong.
-        message: String,
+        /// plotters' error (its type depends on the backend, PNG or SVG).
+        #[source]
+        source: DrawFailure,
     },
     /// There is nothing to plot.
     #[error("nothing to plot: {0}")]
@@ -64,37 +66,41 @@ pub enum PlotError {
 /// The embedded font is not a valid font file (cannot happen with the
 /// shipped bytes; reported rather than panicking).
 pub fn register_fonts() -> Result<(), PlotError> {
-    static DONE: OnceLock<Result<(), String>> = OnceLock::new();
+    // The outcome is kept (plotters' font table is global): the style
+    // that failed, which is all its error says.
+    static DONE: OnceLock<Result<(), &'static str>> = OnceLock::new();
     DONE.get_or_init(|| {
-        for (style, bytes) in [
-            (FontStyle::Normal, dejavu::sans::regular()),
-            (FontStyle::Bold, dejavu::sans::bold()),
+        for (style, name, bytes) in [
+            (FontStyle::Normal, "normal", dejavu::sans::regular()),
+            (FontStyle::Bold, "bold", dejavu::sans::bold()),
         ] {
-            plotters::style::register_font(FONT, style, bytes)
-                .map_err(|_| format!("DejaVu Sans ({}) is not a valid font", style.as_str()))?;
+            plotters::style::register_font(FONT, style, bytes).map_err(|_| name)?;
         }
         Ok(())
     })
-    .clone()
     .map_err(PlotError::Font)
 }
 
-pub(crate) type Drawn = Result<(), String>;
+/// plotters' error, whichever backend raised it.
+pub type DrawFailure = Box<dyn std::error::Error + Send + Sync>;
 
-/// Turns any displayable error into the message of [`PlotError::Draw`].
+pub(crate) type Drawn = Result<(), DrawFailure>;
+
+/// Boxes plotters' backend-specific error, keeping it as the source of
+/// [`PlotError::Draw`].
 pub(crate) trait OrMessage<T> {
-    fn msg(self) -> Result<T, String>;
+    fn msg(self) -> Result<T, DrawFailure>;
 }
 
-impl<T, E: std::fmt::Display> OrMessage<T> for Result<T, E> {
-    fn msg(self) -> Result<T, String> {
-        self.map_err(|e| e.to_string())
+impl<T, E: std::error::Error + Send + Sync + 'static> OrMessage<T> for Result<T, E> {
+    fn msg(self) -> Result<T, DrawFailure> {
+        self.map_err(|e| Box::new(e) as DrawFailure)
     }
 }
 
-pub(crate) fn draw_err(path: &Path) -> impl FnOnce(String) -> PlotError + '_ {
-    move |message| PlotError::Draw {
+pub(crate) fn draw_err(path: &Path) -> impl FnOnce(DrawFailure) -> PlotError + '_ {
+    move |source| PlotError::Draw {
         path: path.display().to_string(),
-        message,
+        source,
     }
 }

@@ -7,7 +7,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
-use super::{Drawn, OrMessage, FONT};
+use super::{DrawFailure, Drawn, OrMessage, FONT};
 
 pub(super) const BLUE_: RGBColor = RGBColor(31, 119, 180);
 pub(super) const ORANGE_: RGBColor = RGBColor(255, 127, 14);
@@ -120,7 +120,7 @@ pub(super) type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64,
 
 /// The grid, tick labels and axis titles of a time panel or a North-East
 /// chart.
-pub(super) fn draw_mesh<'a, DB: DrawingBackend + 'a>(
+pub(super) fn draw_mesh<'a, DB: DrawingBackend<ErrorType: 'static> + 'a>(
     chart: &mut Chart<'a, DB>,
     x_desc: &str,
     y_desc: &str,
@@ -142,7 +142,7 @@ pub(super) fn draw_mesh<'a, DB: DrawingBackend + 'a>(
 
 /// The legend box at `position`, on a white background of opacity
 /// `background`, in `font_px` text.
-pub(super) fn draw_legend<'a, DB: DrawingBackend + 'a>(
+pub(super) fn draw_legend<'a, DB: DrawingBackend<ErrorType: 'static> + 'a>(
     chart: &mut Chart<'a, DB>,
     position: SeriesLabelPosition,
     background: f64,
@@ -159,7 +159,7 @@ pub(super) fn draw_legend<'a, DB: DrawingBackend + 'a>(
 }
 
 /// A time-series panel: title, unit, curves over `t`.
-pub(super) fn time_panel<DB: DrawingBackend>(
+pub(super) fn time_panel<DB: DrawingBackend<ErrorType: 'static>>(
     area: &DrawingArea<DB, Shift>,
     title: &str,
     unit: &str,
@@ -243,12 +243,12 @@ pub(super) const TRAJ_MARGIN: u32 = 12;
 pub(super) const TRAJ_CAPTION: u32 = 34;
 
 /// A North-East chart (East to the right, North up) with equal scales.
-pub(super) fn ne_chart<'a, DB: DrawingBackend>(
+pub(super) fn ne_chart<'a, DB: DrawingBackend<ErrorType: 'static>>(
     area: &'a DrawingArea<DB, Shift>,
     title: &str,
     east: (f64, f64),
     north: (f64, f64),
-) -> Result<Chart<'a, DB>, String> {
+) -> Result<Chart<'a, DB>, DrawFailure> {
     let (w, h) = area.dim_in_pixel();
     let px = (
         f64::from(w.saturating_sub(TRAJ_LABEL_Y + 2 * TRAJ_MARGIN).max(10)),
