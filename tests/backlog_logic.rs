@@ -5,7 +5,7 @@
 mod logic_support;
 
 use adaptive_los_core::PointNed;
-use adaptive_los_logic::guidance::{DropReason, GuidanceNode, NoStep};
+use adaptive_los_logic::guidance::{DropReason, GuidanceLogic, NoStep};
 use logic_support::*;
 
 /// A node on sim time (10x) stopped for 3 s of wall time: on the resume
@@ -15,7 +15,7 @@ use logic_support::*;
 /// old. The next fresh position is.
 #[test]
 fn a_backlog_after_a_stop_is_not_answered_on_sim_time() {
-    let mut node = GuidanceNode::new(open_loop_config()).unwrap();
+    let mut node = GuidanceLogic::new(open_loop_config()).unwrap();
     let p = |t: f64| PointNed::new(-3.0 + 4.0 * t, 2.0 + 4.0 * t);
     let mut updates = 0;
     let mut t = 0.0;
@@ -55,7 +55,7 @@ fn a_backlog_after_a_stop_is_not_answered_on_sim_time() {
 
 /// `feed` with the node clock at `now` (not the stamp).
 fn feed_at(
-    node: &mut GuidanceNode,
+    node: &mut GuidanceLogic,
     stamp: f64,
     position: PointNed,
     now: f64,
@@ -71,7 +71,7 @@ fn feed_at(
 /// counted late; within the timeout it goes out.
 #[test]
 fn references_delayed_past_the_timeout_are_not_published() {
-    let mut node = GuidanceNode::new(open_loop_config()).unwrap();
+    let mut node = GuidanceLogic::new(open_loop_config()).unwrap();
     let timeout = node.config().input_timeout_s;
     assert!(node.check_answer_delay(0.9 * timeout).is_ok());
     let r = node.check_answer_delay(3.0);

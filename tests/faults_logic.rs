@@ -13,7 +13,7 @@ use adaptive_los_core::{
     AdaptiveLos, AdaptiveLosParams, AnyLaw, GuidanceLaw, LawKind, LawParams, PointNed, WaypointPath,
 };
 use adaptive_los_logic::guidance::{
-    output_is_finite, DropReason, GuidanceConfig, GuidanceNode, Input, NoStep, NodeEvent,
+    output_is_finite, DropReason, GuidanceConfig, GuidanceLogic, Input, NoStep, NodeEvent,
 };
 use adaptive_los_logic::Level;
 use adaptive_los_ros::ParamValue;
@@ -29,7 +29,7 @@ fn bad_messages_are_dropped_counted_and_leave_the_observers_untouched() {
     let (mut node, t) = warmed_up();
     let twin = node.clone();
     let p = PointNed::new(36.0, 42.0);
-    type Bad<'a> = Box<dyn Fn(&mut GuidanceNode) -> Result<(), NoStep> + 'a>;
+    type Bad<'a> = Box<dyn Fn(&mut GuidanceLogic) -> Result<(), NoStep> + 'a>;
     let cases: Vec<(DropReason, Bad)> = vec![
         (
             DropReason::NonFinite,
@@ -191,7 +191,7 @@ fn receive_errors_are_counted_and_reported() {
 
 #[test]
 fn waypoints_beyond_max_position_are_rejected() {
-    let mut node = GuidanceNode::new(GuidanceConfig::paper()).unwrap();
+    let mut node = GuidanceLogic::new(GuidanceConfig::paper()).unwrap();
     let err = node
         .set_param(
             "waypoints",
@@ -468,7 +468,7 @@ fn step_after_gap_in_the_core_and_the_fallback_of_the_comparison_laws() {
 
 #[test]
 fn reset_after_s_must_lie_in_zero_to_max_step() {
-    let mut node = GuidanceNode::new(GuidanceConfig::paper()).unwrap();
+    let mut node = GuidanceLogic::new(GuidanceConfig::paper()).unwrap();
     for v in [0.0, -1.0, 5.5, f64::NAN] {
         let err = node
             .set_param("reset_after_s", &ParamValue::Double(v))
@@ -652,7 +652,7 @@ fn two_sources_are_reported_and_losses_counted() {
 /// changes nothing.
 #[test]
 fn a_one_hertz_source_restart_is_detected_and_a_glitch_ignored() {
-    let mut node = GuidanceNode::new(GuidanceConfig::paper()).unwrap();
+    let mut node = GuidanceLogic::new(GuidanceConfig::paper()).unwrap();
     let p = |t: f64| PointNed::new(-3.0 + 4.0 * t, 2.0 + 4.0 * t);
     for k in 0..60 {
         let t = 1000.0 + k as f64;

@@ -9,7 +9,7 @@
 mod logic_support;
 
 use adaptive_los_core::PointNed;
-use adaptive_los_logic::guidance::{output_is_finite, DropReason, GuidanceConfig, GuidanceNode};
+use adaptive_los_logic::guidance::{output_is_finite, DropReason, GuidanceConfig, GuidanceLogic};
 use adaptive_los_logic::vessel_sim::faults::{FaultConfig, StuckSensor};
 use adaptive_los_logic::vessel_sim::SimConfig;
 use adaptive_los_logic::Level;
@@ -330,7 +330,7 @@ fn a_stuck_position_sensor_is_flagged() {
 fn guidance_restarted_mid_run_reconverges() {
     let mut l = Loop::new(SimConfig::default(), GuidanceConfig::paper());
     l.run_until(100.0, |_, _| {});
-    l.guidance = GuidanceNode::new(GuidanceConfig::paper()).unwrap();
+    l.guidance = GuidanceLogic::new(GuidanceConfig::paper()).unwrap();
     let mut conv_at = None;
     l.run_until(600.0, |t, o| {
         let ok = o.errors.xe_m.abs() < 0.1 && o.errors.ye_m.abs() < 0.1;

@@ -12,7 +12,7 @@ use adaptive_los::shell::convert;
 use adaptive_los_core::PointNed;
 use adaptive_los_logic::frames::WorldFrame;
 use adaptive_los_logic::guidance::{
-    output_is_finite, GuidanceConfig, GuidanceNode, Input, NoStep, RelativeVelocity, WAYPOINTS,
+    output_is_finite, GuidanceConfig, GuidanceLogic, Input, NoStep, RelativeVelocity, WAYPOINTS,
 };
 use adaptive_los_ros::msg::{
     Float64, Header, Imu, NavSatFix, NavSatStatus, Odometry, Path, Point, PointStamped, Pose,
@@ -35,14 +35,14 @@ fn decode<T: DeserializeOwned, BO: ByteOrder>(bytes: &[u8]) -> Option<T> {
 }
 
 /// A node that has stepped for a while, so every handler meets live state.
-fn live_node() -> GuidanceNode {
+fn live_node() -> GuidanceLogic {
     // With a datum, so fixes are converted too.
     let config = GuidanceConfig {
         datum_latitude_deg: 63.44,
         datum_longitude_deg: 10.4,
         ..GuidanceConfig::paper()
     };
-    let mut node = GuidanceNode::new(config).unwrap();
+    let mut node = GuidanceLogic::new(config).unwrap();
     for k in 0..100 {
         let t = 0.05 * k as f64;
         node.on_heading(1.2, t).unwrap();
@@ -62,7 +62,7 @@ fn live_node() -> GuidanceNode {
 
 /// Checks one position result: an output is finite, and so is every
 /// diagnostics value that is a number.
-fn check(node: &mut GuidanceNode, r: Result<adaptive_los_core::AnyOutput, NoStep>, now: f64) {
+fn check(node: &mut GuidanceLogic, r: Result<adaptive_los_core::AnyOutput, NoStep>, now: f64) {
     if let Ok(out) = r {
         assert!(output_is_finite(&out), "{out:?}");
     }
@@ -75,7 +75,7 @@ fn check(node: &mut GuidanceNode, r: Result<adaptive_los_core::AnyOutput, NoStep
 }
 
 /// Feeds every message type decoded from `bytes` to `node`.
-fn feed_bytes<BO: ByteOrder>(node: &mut GuidanceNode, bytes: &[u8], now: f64) {
+fn feed_bytes<BO: ByteOrder>(node: &mut GuidanceLogic, bytes: &[u8], now: f64) {
     if let Some(m) = decode::<Float64, BO>(bytes) {
         let _ = convert::feed_heading(node, &m, now);
     }

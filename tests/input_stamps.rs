@@ -7,7 +7,7 @@
 mod logic_support;
 
 use adaptive_los::shell::convert;
-use adaptive_los_logic::guidance::{GuidanceConfig, GuidanceNode};
+use adaptive_los_logic::guidance::{GuidanceConfig, GuidanceLogic};
 use adaptive_los_logic::Level;
 use adaptive_los_ros::msg::{
     time_from_secs, Float64, Header, Imu, PointStamped, Quaternion, TwistStamped,
@@ -42,7 +42,7 @@ fn position(t: f64) -> PointStamped {
 
 /// 10 s of steps at 20 Hz: heading as `std_msgs/Float64` (no stamp), the
 /// velocity stamped `velocity_stamp(t)`. Returns the steps made.
-fn run(node: &mut GuidanceNode, from_s: f64, velocity_stamp: impl Fn(f64) -> f64) -> usize {
+fn run(node: &mut GuidanceLogic, from_s: f64, velocity_stamp: impl Fn(f64) -> f64) -> usize {
     let mut steps = 0;
     for k in 0..200 {
         let t = from_s + k as f64 * DT;
@@ -55,7 +55,7 @@ fn run(node: &mut GuidanceNode, from_s: f64, velocity_stamp: impl Fn(f64) -> f64
 
 #[test]
 fn stamps_that_agree_with_the_positions_say_nothing() {
-    let mut node = GuidanceNode::new(GuidanceConfig::paper()).unwrap();
+    let mut node = GuidanceLogic::new(GuidanceConfig::paper()).unwrap();
     // A velocity log stamped 0.2 s before each position: within
     // input_timeout_s (1 s).
     assert_eq!(run(&mut node, 5.0, |t| t - 0.2), 200);
@@ -70,7 +70,7 @@ fn stamps_that_agree_with_the_positions_say_nothing() {
 
 #[test]
 fn a_simulation_that_starts_at_zero_is_not_unset() {
-    let mut node = GuidanceNode::new(GuidanceConfig::paper()).unwrap();
+    let mut node = GuidanceLogic::new(GuidanceConfig::paper()).unwrap();
     // Sim time from 0: the first velocity and position are both stamped 0.
     assert_eq!(run(&mut node, 0.0, |t| t), 200);
     let r = node.report(10.0);
@@ -81,7 +81,7 @@ fn a_simulation_that_starts_at_zero_is_not_unset() {
 
 #[test]
 fn unset_velocity_stamps_are_reported_and_the_velocity_still_used() {
-    let mut node = GuidanceNode::new(GuidanceConfig::paper()).unwrap();
+    let mut node = GuidanceLogic::new(GuidanceConfig::paper()).unwrap();
     assert_eq!(run(&mut node, 5.0, |_| 0.0), 200);
     let r = node.report(15.0);
     assert_eq!(r.level, Level::Warn, "{}", r.message);
@@ -103,7 +103,7 @@ fn unset_velocity_stamps_are_reported_and_the_velocity_still_used() {
 
 #[test]
 fn a_velocity_stamped_seconds_from_the_positions_is_reported() {
-    let mut node = GuidanceNode::new(GuidanceConfig::paper()).unwrap();
+    let mut node = GuidanceLogic::new(GuidanceConfig::paper()).unwrap();
     // A replayed log 3 s behind the live positions.
     assert_eq!(run(&mut node, 5.0, |t| t - 3.0), 200);
     let r = node.report(15.0);
@@ -124,7 +124,7 @@ fn a_velocity_stamped_seconds_from_the_positions_is_reported() {
 
 #[test]
 fn an_imu_heading_stamp_is_checked_and_a_float64_heading_clears_it() {
-    let mut node = GuidanceNode::new(GuidanceConfig::paper()).unwrap();
+    let mut node = GuidanceLogic::new(GuidanceConfig::paper()).unwrap();
     let imu = |stamp_s: f64| Imu {
         header: Header {
             stamp: time_from_secs(stamp_s),

@@ -3,8 +3,10 @@
 //! and a guidance node fed by the sim node's logic reproduces Section VI.
 
 use adaptive_los_core::PointNed;
-use adaptive_los_logic::guidance::{GuidanceConfig, GuidanceNode, Input, NoStep, RelativeVelocity};
-use adaptive_los_logic::vessel_sim::{SimConfig, SimNode};
+use adaptive_los_logic::guidance::{
+    GuidanceConfig, GuidanceLogic, Input, NoStep, RelativeVelocity,
+};
+use adaptive_los_logic::vessel_sim::{SimConfig, VesselSimLogic};
 use adaptive_los_logic::Level;
 use adaptive_los_params::ParamTable;
 use adaptive_los_ros::{ParamValue, RosArgs};
@@ -127,7 +129,7 @@ fn otter_guidance_file_has_the_otter_scenarios_law() {
 
 #[test]
 fn invalid_sets_are_rejected_with_a_reason_and_the_old_value_kept() {
-    let mut node = GuidanceNode::new(GuidanceConfig::paper()).unwrap();
+    let mut node = GuidanceLogic::new(GuidanceConfig::paper()).unwrap();
     // Out of its own range, and inside it but not Hurwitz with kx = 0.5, eq. (41).
     let err = node.set_param("k4", &ParamValue::Double(-1.0)).unwrap_err();
     assert_eq!(err.to_string(), "k4 = -1.0 must lie in [1e-6, 1e6] 1/s^2");
@@ -152,7 +154,7 @@ fn invalid_sets_are_rejected_with_a_reason_and_the_old_value_kept() {
 }
 
 fn feed(
-    node: &mut GuidanceNode,
+    node: &mut GuidanceLogic,
     t: f64,
     p: PointNed,
 ) -> Result<adaptive_los_core::AnyOutput, NoStep> {
@@ -170,7 +172,7 @@ fn feed(
 
 #[test]
 fn a_gain_change_shows_in_the_next_reference() {
-    let mut node = GuidanceNode::new(GuidanceConfig::paper()).unwrap();
+    let mut node = GuidanceLogic::new(GuidanceConfig::paper()).unwrap();
     // Just behind the particle, so u_rd stays inside [0, 20] m/s for both gains.
     let p = PointNed::new(-1.0, -1.0);
     let before = feed(&mut node, 0.0, p).unwrap();
@@ -196,7 +198,7 @@ fn a_gain_change_shows_in_the_next_reference() {
 
 #[test]
 fn stale_inputs_stop_references_and_fresh_ones_resume_them() {
-    let mut node = GuidanceNode::new(GuidanceConfig::paper()).unwrap();
+    let mut node = GuidanceLogic::new(GuidanceConfig::paper()).unwrap();
     let p = PointNed::new(0.0, 0.0);
     assert_eq!(
         node.on_position(0.0, p, 0.0),
@@ -224,7 +226,7 @@ fn stale_inputs_stop_references_and_fresh_ones_resume_them() {
 
 #[test]
 fn non_finite_and_backward_inputs_are_dropped_and_counted() {
-    let mut node = GuidanceNode::new(GuidanceConfig::paper()).unwrap();
+    let mut node = GuidanceLogic::new(GuidanceConfig::paper()).unwrap();
     let p = PointNed::new(0.0, 0.0);
     feed(&mut node, 1.0, p).unwrap();
     assert!(matches!(
@@ -251,7 +253,7 @@ fn non_finite_and_backward_inputs_are_dropped_and_counted() {
 
 #[test]
 fn diagnostics_carry_every_internal_state() {
-    let mut node = GuidanceNode::new(GuidanceConfig::paper()).unwrap();
+    let mut node = GuidanceLogic::new(GuidanceConfig::paper()).unwrap();
     feed(&mut node, 0.0, PointNed::new(-20.0, 10.0)).unwrap();
     let report = node.report(0.5);
     for key in [
@@ -276,8 +278,8 @@ fn diagnostics_carry_every_internal_state() {
 /// one-tick delay on the references (as over DDS): Section VI converges.
 #[test]
 fn sim_and_guidance_logic_close_the_loop() {
-    let mut sim = SimNode::new(SimConfig::default()).unwrap();
-    let mut guidance = GuidanceNode::new(GuidanceConfig::paper()).unwrap();
+    let mut sim = VesselSimLogic::new(SimConfig::default()).unwrap();
+    let mut guidance = GuidanceLogic::new(GuidanceConfig::paper()).unwrap();
     let mut s = sim.sample();
     for _ in 0..(250 * 20) {
         let m = s.measured;

@@ -4,8 +4,8 @@
 //! feed (what Odometry's twist is) is named within 90 s (a full 30 s
 //! window, then 30 s of it).
 
-use adaptive_los_logic::guidance::{GuidanceConfig, GuidanceNode, RelativeVelocity, WaterFinding};
-use adaptive_los_logic::vessel_sim::{SimConfig, SimNode};
+use adaptive_los_logic::guidance::{GuidanceConfig, GuidanceLogic, RelativeVelocity, WaterFinding};
+use adaptive_los_logic::vessel_sim::{SimConfig, VesselSimLogic};
 use adaptive_los_logic::Level;
 
 /// Section VI (250 s at 20 Hz); `over_ground` feeds the ground velocity
@@ -23,8 +23,8 @@ fn run_with(
     over_ground: bool,
     config: GuidanceConfig,
 ) -> (Option<(f64, WaterFinding)>, f64, adaptive_los_logic::Report) {
-    let mut sim = SimNode::new(sim_config).unwrap();
-    let mut guidance = GuidanceNode::new(config).unwrap();
+    let mut sim = VesselSimLogic::new(sim_config).unwrap();
+    let mut guidance = GuidanceLogic::new(config).unwrap();
     let mut s = sim.sample();
     let mut first = None;
     let mut worst_late: f64 = 0.0;

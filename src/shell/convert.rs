@@ -7,7 +7,7 @@ use adaptive_los_core::{AnyOutput, PointNed};
 
 use adaptive_los_logic::frames::{quaternion_of_heading, BodyFrame, WorldFrame};
 use adaptive_los_logic::guidance::estimate::EstimateReport;
-use adaptive_los_logic::guidance::{GeoFix, GuidanceNode, Input, NoStep, RelativeVelocity};
+use adaptive_los_logic::guidance::{GeoFix, GuidanceLogic, Input, NoStep, RelativeVelocity};
 use adaptive_los_logic::Report;
 use adaptive_los_ros::msg::{
     time_to_secs, DiagnosticArray, DiagnosticStatus, Float64, Header, Imu, KeyValue, NavSatFix,
@@ -50,7 +50,7 @@ pub fn path_waypoints(msg: &Path, default: WorldFrame) -> Vec<f64> {
 }
 
 /// The frame defaults of the node's configuration in force.
-fn defaults(node: &GuidanceNode) -> (WorldFrame, BodyFrame) {
+fn defaults(node: &GuidanceLogic) -> (WorldFrame, BodyFrame) {
     let c = node.config();
     (c.default_world_frame, c.default_body_frame)
 }
@@ -58,9 +58,9 @@ fn defaults(node: &GuidanceNode) -> (WorldFrame, BodyFrame) {
 /// A position message fed to the node: one guidance step.
 ///
 /// # Errors
-/// As [`GuidanceNode::on_position`].
+/// As [`GuidanceLogic::on_position`].
 pub fn feed_position(
-    node: &mut GuidanceNode,
+    node: &mut GuidanceLogic,
     msg: &PointStamped,
     now_s: f64,
 ) -> Result<AnyOutput, NoStep> {
@@ -71,8 +71,8 @@ pub fn feed_position(
 /// A heading message (`std_msgs/Float64`, psi in rad) fed to the node.
 ///
 /// # Errors
-/// As [`GuidanceNode::on_heading`].
-pub fn feed_heading(node: &mut GuidanceNode, msg: &Float64, now_s: f64) -> Result<(), NoStep> {
+/// As [`GuidanceLogic::on_heading`].
+pub fn feed_heading(node: &mut GuidanceLogic, msg: &Float64, now_s: f64) -> Result<(), NoStep> {
     node.on_heading(msg.data, now_s)?;
     node.on_input_stamp(Input::Heading, None);
     Ok(())
@@ -81,9 +81,9 @@ pub fn feed_heading(node: &mut GuidanceNode, msg: &Float64, now_s: f64) -> Resul
 /// A relative-velocity message fed to the node.
 ///
 /// # Errors
-/// As [`GuidanceNode::on_velocity`].
+/// As [`GuidanceLogic::on_velocity`].
 pub fn feed_velocity(
-    node: &mut GuidanceNode,
+    node: &mut GuidanceLogic,
     msg: &TwistStamped,
     now_s: f64,
 ) -> Result<(), NoStep> {
@@ -101,9 +101,9 @@ pub fn feed_velocity(
 /// gives no heading). The twist is over ground and is not used.
 ///
 /// # Errors
-/// As [`GuidanceNode::on_orientation`] and [`GuidanceNode::on_position`].
+/// As [`GuidanceLogic::on_orientation`] and [`GuidanceLogic::on_position`].
 pub fn feed_odometry(
-    node: &mut GuidanceNode,
+    node: &mut GuidanceLogic,
     msg: &Odometry,
     now_s: f64,
 ) -> Result<AnyOutput, NoStep> {
@@ -120,8 +120,12 @@ pub fn feed_odometry(
 /// A `sensor_msgs/NavSatFix` fed to the node: one guidance step.
 ///
 /// # Errors
-/// As [`GuidanceNode::on_fix`].
-pub fn feed_fix(node: &mut GuidanceNode, msg: &NavSatFix, now_s: f64) -> Result<AnyOutput, NoStep> {
+/// As [`GuidanceLogic::on_fix`].
+pub fn feed_fix(
+    node: &mut GuidanceLogic,
+    msg: &NavSatFix,
+    now_s: f64,
+) -> Result<AnyOutput, NoStep> {
     node.on_fix(
         GeoFix {
             stamp_s: time_to_secs(&msg.header.stamp),
@@ -139,9 +143,9 @@ pub fn feed_fix(node: &mut GuidanceNode, msg: &NavSatFix, now_s: f64) -> Result<
 /// one ending in `_frd`.
 ///
 /// # Errors
-/// As [`GuidanceNode::on_orientation`]; an IMU without an orientation
+/// As [`GuidanceLogic::on_orientation`]; an IMU without an orientation
 /// estimate (`orientation_covariance[0] = -1`) is dropped.
-pub fn feed_imu(node: &mut GuidanceNode, msg: &Imu, now_s: f64) -> Result<(), NoStep> {
+pub fn feed_imu(node: &mut GuidanceLogic, msg: &Imu, now_s: f64) -> Result<(), NoStep> {
     if msg.orientation_covariance[0] == -1.0 {
         return Err(node.on_missing_orientation());
     }

@@ -8,22 +8,21 @@ pub mod cli;
 pub mod convert;
 pub mod demo;
 mod frame_names;
-mod guidance;
+mod guidance_node;
 mod input_log;
 pub mod topics;
-mod vessel_sim;
+mod vessel_sim_node;
 
 pub use cli::default_log_filter;
-pub use guidance::{guidance_main, GUIDANCE_HELP};
-pub use vessel_sim::{sim_main, SIM_HELP};
+pub use guidance_node::{guidance_main, GUIDANCE_HELP};
+pub use vessel_sim_node::{sim_main, SIM_HELP};
 
 use std::sync::{Arc, Mutex, MutexGuard};
 
 use thiserror::Error;
 
-use adaptive_los_logic::guidance::GuidanceNode;
-use adaptive_los_logic::vessel_sim::SimNode;
-use adaptive_los_params::{ParamError, ParamTable, ParamValue};
+use adaptive_los_logic::NodeLogic;
+use adaptive_los_params::{ParamError, ParamTable};
 use adaptive_los_ros::watchdog::DdsHealth;
 use adaptive_los_ros::{NodeBuilder, RosArgs, RosError, RosNode, USE_SIM_TIME};
 
@@ -188,42 +187,20 @@ fn prepare<C: ParamTable + std::fmt::Debug, I: IntoIterator<Item = String>>(
     Ok(Some((args, config)))
 }
 
-/// What the parameter services need from a node's logic.
-trait NodeLogic: Send + 'static {
-    /// The configuration and its parameter table.
-    type Config: ParamTable;
-    /// Takes a batch of changes whole or refuses it.
-    fn set_params(&mut self, changes: &[(String, ParamValue)]) -> Result<(), ParamError>;
-}
-
-impl NodeLogic for GuidanceNode {
-    type Config = adaptive_los_logic::guidance::GuidanceConfig;
-    fn set_params(&mut self, changes: &[(String, ParamValue)]) -> Result<(), ParamError> {
-        GuidanceNode::set_params(self, changes)
-    }
-}
-
-impl NodeLogic for SimNode {
-    type Config = adaptive_los_logic::vessel_sim::SimConfig;
-    fn set_params(&mut self, changes: &[(String, ParamValue)]) -> Result<(), ParamError> {
-        SimNode::set_params(self, changes)
-    }
-}
-
 /// A node whose parameters are the table of `config`, with their
-/// descriptors, served by `core`: a set is checked on the combined
+/// descriptors, served by `logic`: a set is checked on the combined
 /// configuration and applied whole, or refused.
-fn build_node<T: NodeLogic>(
+fn build_node<T: NodeLogic + Send + 'static>(
     args: RosArgs,
     config: &T::Config,
-    core: &Arc<Mutex<T>>,
+    logic: &Arc<Mutex<T>>,
     context: adaptive_los_ros::Context,
 ) -> Result<RosNode, RosError> {
     let mut builder = NodeBuilder::new(args).context(context);
     for spec in T::Config::specs() {
         builder = builder.declare_with(spec.name, spec.get(config), spec.descriptor());
     }
-    let setter = core.clone();
+    let setter = logic.clone();
     builder
         .on_set(move |changes| {
             let r = lock(&setter).set_params(changes);
@@ -254,13 +231,13 @@ async fn context_or_signal(
 /// The lives of a node's DDS side, until one exits: `life` runs one, the
 /// first on `config` and the command line, each later one on what the
 /// node holds now (`config_of`: parameters as set at run time; the
-/// lifecycle state and the node's own state never leave `core`). A life
+/// lifecycle state and the node's own state never leave `logic`). A life
 /// whose DDS side died (a RustDDS thread left its loop) is logged with
 /// what was `kept`, told to the node (`on_died`), and followed by another.
 pub(crate) async fn run_lives<N, C: Clone>(
     args: &RosArgs,
     config: C,
-    core: &Mutex<N>,
+    logic: &Mutex<N>,
     kept: &str,
     config_of: impl Fn(&N) -> C,
     on_died: impl Fn(&mut N),
@@ -275,7 +252,7 @@ pub(crate) async fn run_lives<N, C: Clone>(
     loop {
         let config_now = match this {
             DdsLife::First(_) => config.clone(),
-            DdsLife::Rebuilt(_) => config_of(&lock(core)),
+            DdsLife::Rebuilt(_) => config_of(&lock(logic)),
         };
         match life(&this, &config_now, &mut signals).await? {
             LifeEnd::Exit => return Ok(()),
@@ -283,7 +260,7 @@ pub(crate) async fn run_lives<N, C: Clone>(
                 log::error!(
                     "DDS stopped ({health:?}: a RustDDS thread left its loop: a poll error or a panic); rebuilding the DDS side, {kept} kept"
                 );
-                on_died(&mut lock(core));
+                on_died(&mut lock(logic));
                 this = DdsLife::rebuilt(args);
             }
         }

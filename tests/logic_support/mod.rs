@@ -8,10 +8,10 @@
 
 use adaptive_los_core::{AnyOutput, PointNed};
 use adaptive_los_logic::guidance::{
-    output_is_finite, GuidanceConfig, GuidanceNode, NoStep, RelativeVelocity,
+    output_is_finite, GuidanceConfig, GuidanceLogic, NoStep, RelativeVelocity,
 };
 use adaptive_los_logic::vessel_sim::faults::DelayLine;
-use adaptive_los_logic::vessel_sim::{SimConfig, SimNode, SimOutput};
+use adaptive_los_logic::vessel_sim::{SimConfig, SimOutput, VesselSimLogic};
 use adaptive_los_logic::Report;
 
 pub const DT: f64 = 0.05;
@@ -32,7 +32,7 @@ pub fn vel(ur: f64, vr: f64) -> RelativeVelocity {
 }
 
 /// Heading, velocity and position for time `t` (stamp = node time).
-pub fn feed(node: &mut GuidanceNode, t: f64, p: PointNed) -> Result<AnyOutput, NoStep> {
+pub fn feed(node: &mut GuidanceLogic, t: f64, p: PointNed) -> Result<AnyOutput, NoStep> {
     node.on_heading(0.0, t).unwrap();
     node.on_velocity(vel(5.0, 0.0), t).unwrap();
     node.on_position(t, p, t)
@@ -50,8 +50,8 @@ pub fn open_loop_config() -> GuidanceConfig {
 }
 
 /// A node that has run 10 s near the path, so its observers hold state.
-pub fn warmed_up() -> (GuidanceNode, f64) {
-    let mut node = GuidanceNode::new(open_loop_config()).unwrap();
+pub fn warmed_up() -> (GuidanceLogic, f64) {
+    let mut node = GuidanceLogic::new(open_loop_config()).unwrap();
     let mut t = 0.0;
     for k in 0..200 {
         t = k as f64 * DT;
@@ -65,8 +65,8 @@ pub fn warmed_up() -> (GuidanceNode, f64) {
 /// reaches the guidance node when due, and its references reach the sim on
 /// the next tick. Every output is checked finite.
 pub struct Loop {
-    pub sim: SimNode,
-    pub guidance: GuidanceNode,
+    pub sim: VesselSimLogic,
+    pub guidance: GuidanceLogic,
     line: DelayLine<SimOutput>,
     started: bool,
     /// The first sample beyond the last `run_until`, not yet published.
@@ -77,8 +77,8 @@ pub struct Loop {
 impl Loop {
     pub fn new(sim: SimConfig, guidance: GuidanceConfig) -> Self {
         Self {
-            sim: SimNode::new(sim).unwrap(),
-            guidance: GuidanceNode::new(guidance).unwrap(),
+            sim: VesselSimLogic::new(sim).unwrap(),
+            guidance: GuidanceLogic::new(guidance).unwrap(),
             line: DelayLine::new(),
             started: false,
             pending: None,
@@ -89,7 +89,7 @@ impl Loop {
     /// A new sim (restarted: its time back to 0, the vessel at the start)
     /// in place of the running one.
     pub fn restart_sim(&mut self, sim: SimConfig) {
-        self.sim = SimNode::new(sim).unwrap();
+        self.sim = VesselSimLogic::new(sim).unwrap();
         self.started = false;
         self.pending = None;
     }

@@ -44,3 +44,40 @@ pub struct Report {
     /// not as a warning).
     pub only_waiting: bool,
 }
+
+/// What a node's parameter services need from its logic: the
+/// configuration's parameter table, and a batch of changes taken whole or
+/// refused.
+pub trait NodeLogic {
+    /// The configuration and its parameter table.
+    type Config: adaptive_los_params::ParamTable;
+    /// Takes a batch of changes whole or refuses it.
+    ///
+    /// # Errors
+    /// The first change that cannot be taken, or the combined
+    /// configuration's rule it breaks; nothing is applied then.
+    fn set_params(
+        &mut self,
+        changes: &[(String, adaptive_los_params::ParamValue)],
+    ) -> Result<(), adaptive_los_params::ParamError>;
+}
+
+impl NodeLogic for guidance::GuidanceLogic {
+    type Config = guidance::GuidanceConfig;
+    fn set_params(
+        &mut self,
+        changes: &[(String, adaptive_los_params::ParamValue)],
+    ) -> Result<(), adaptive_los_params::ParamError> {
+        guidance::GuidanceLogic::set_params(self, changes)
+    }
+}
+
+impl NodeLogic for vessel_sim::VesselSimLogic {
+    type Config = vessel_sim::SimConfig;
+    fn set_params(
+        &mut self,
+        changes: &[(String, adaptive_los_params::ParamValue)],
+    ) -> Result<(), adaptive_los_params::ParamError> {
+        vessel_sim::VesselSimLogic::set_params(self, changes)
+    }
+}

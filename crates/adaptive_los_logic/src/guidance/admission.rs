@@ -5,7 +5,7 @@
 
 use super::inputs::Received;
 use super::inputs::{DropReason, Dropped, Input, RelativeVelocity};
-use super::{GuidanceNode, NoStep};
+use super::{GuidanceLogic, NoStep};
 
 /// A source whose first position is stamped within this of the node
 /// clock is taken to stamp on the node clock (as ROS asks: the same wall
@@ -190,7 +190,7 @@ impl SurgeGlitch {
     }
 }
 
-impl GuidanceNode {
+impl GuidanceLogic {
     /// The law takes heading and velocity as measured at the position's
     /// stamp. Their freshness is judged on arrival; this counts the steps
     /// whose inputs' own stamps are more than `input_timeout_s` from the

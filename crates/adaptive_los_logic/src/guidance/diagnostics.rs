@@ -2,7 +2,7 @@
 //! report published on `/diagnostics` (level, one line, every value).
 
 use super::inputs::{DropReason, Input, FROZEN_POSITION_MIN_SPEED_M_S};
-use super::{Activation, GuidanceNode, WaterFinding};
+use super::{Activation, GuidanceLogic, WaterFinding};
 use crate::{Level, Report};
 
 /// Counters that the diagnostics report "since the previous report".
@@ -32,7 +32,7 @@ impl Counters {
     }
 }
 
-impl GuidanceNode {
+impl GuidanceLogic {
     /// Diagnostics at `now_s`: level, message and every internal state.
     /// "Since the previous report" counts restart at every call.
     pub fn report(&mut self, now_s: f64) -> Report {

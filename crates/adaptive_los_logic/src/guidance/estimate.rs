@@ -5,7 +5,7 @@
 
 use adaptive_los_core::{EstimateStatus, LawDetail};
 
-use super::{Activation, GuidanceNode};
+use super::{Activation, GuidanceLogic};
 use crate::Level;
 
 /// What the node says about its current estimate.
@@ -55,7 +55,7 @@ impl EstimateReport {
     }
 }
 
-impl GuidanceNode {
+impl GuidanceLogic {
     /// The estimate as of the last step; `None` for a law without one or
     /// before the first step.
     pub fn estimate_report(&self, now_s: f64) -> Option<EstimateReport> {

@@ -6,7 +6,7 @@ use adaptive_los_core::{AnyOutput, EstimateStatus};
 
 use super::config::{GuidanceConfig, WAYPOINTS, WAYPOINTS_GEO};
 use super::events::NodeEvent;
-use super::GuidanceNode;
+use super::GuidanceLogic;
 use adaptive_los_params::ParamValue;
 
 /// Where the node is in its managed lifecycle (rcl's primary states; the
@@ -59,7 +59,7 @@ impl Mission {
     }
 }
 
-impl GuidanceNode {
+impl GuidanceLogic {
     /// Where the mission stands.
     pub fn mission(&self) -> Mission {
         if self.law.is_none() {

@@ -35,12 +35,12 @@ use inputs::{Received, StampVerdict, Stamped, SuspectRun};
 use mission::particle_faster_than_hull;
 use sources::SourceWatch;
 
-/// Most events kept between two [`GuidanceNode::take_events`] calls.
+/// Most events kept between two [`GuidanceLogic::take_events`] calls.
 const MAX_EVENTS: usize = 16;
 
 /// The guidance node's state between messages.
 #[derive(Debug, Clone)]
-pub struct GuidanceNode {
+pub struct GuidanceLogic {
     config: GuidanceConfig,
     /// The law on the path in force; `None` while there is no path.
     law: Option<AnyLaw>,
@@ -103,7 +103,7 @@ pub struct GuidanceNode {
     hull_slow_said: bool,
 }
 
-impl GuidanceNode {
+impl GuidanceLogic {
     /// An active node with a valid configuration (what an unmanaged node,
     /// a test or the demo wants: it steers from the first message).
     ///

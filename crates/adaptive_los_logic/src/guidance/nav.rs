@@ -6,7 +6,7 @@
 use adaptive_los_core::AnyOutput;
 
 use super::inputs::{dropped, DropReason, Input};
-use super::{GuidanceNode, NoStep};
+use super::{GuidanceLogic, NoStep};
 use crate::frames::{heading_of_quaternion, WorldFrame};
 use crate::geodesy::check_lat_lon;
 
@@ -25,13 +25,13 @@ pub struct GeoFix {
     pub covariance_finite: bool,
 }
 
-impl GuidanceNode {
+impl GuidanceLogic {
     /// A satellite fix: rejected (and counted) without a fix, with a
     /// non-finite covariance or angles out of range; else converted about
     /// the datum and stepped as a position.
     ///
     /// # Errors
-    /// As [`GuidanceNode::on_position`], plus the fix checks.
+    /// As [`GuidanceLogic::on_position`], plus the fix checks.
     pub fn on_fix(&mut self, fix: GeoFix, now_s: f64) -> Result<AnyOutput, NoStep> {
         let reject = |reason, detail: String| dropped(Input::Position, reason, detail);
         let checked = if !fix.has_fix {

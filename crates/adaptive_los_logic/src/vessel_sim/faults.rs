@@ -398,11 +398,11 @@ impl<T> DelayLine<T> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::vessel_sim::{SimConfig, SimNode};
+    use crate::vessel_sim::{SimConfig, VesselSimLogic};
 
     fn samples(n: usize) -> Vec<SimOutput> {
         // Turning and slowing down, so every sensor's value changes.
-        let mut sim = SimNode::new(SimConfig::default()).unwrap();
+        let mut sim = VesselSimLogic::new(SimConfig::default()).unwrap();
         sim.on_heading_ref(1.0);
         sim.on_surge_ref(3.0);
         (0..n).map(|_| sim.tick()).collect()

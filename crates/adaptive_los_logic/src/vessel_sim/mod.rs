@@ -2,7 +2,7 @@
 //! hull of `vessel_mode: otter`) in a constant current, driven by the
 //! latest references, with optional Gaussian sensor
 //! noise and injected sensor faults ([`faults`]). No DDS and no clock
-//! reads: the shell calls [`SimNode::tick`].
+//! reads: the shell calls [`VesselSimLogic::tick`].
 
 pub mod config;
 pub mod faults;
@@ -22,7 +22,7 @@ use faults::{Delayed, FaultCounts, Faults};
 
 /// The simulated vessel between ticks.
 #[derive(Debug, Clone)]
-pub struct SimNode {
+pub struct VesselSimLogic {
     config: SimConfig,
     vessel: Vessel,
     t_s: f64,
@@ -31,7 +31,7 @@ pub struct SimNode {
     faults: Faults,
 }
 
-impl SimNode {
+impl VesselSimLogic {
     /// A vessel at the start pose.
     ///
     /// # Errors
@@ -177,7 +177,7 @@ mod tests {
 
     #[test]
     fn holds_course_until_references_arrive_then_follows_them() {
-        let mut sim = SimNode::new(SimConfig::default()).unwrap();
+        let mut sim = VesselSimLogic::new(SimConfig::default()).unwrap();
         let s = sim.tick();
         // Heading 0, 5 m/s through the water plus the current, for 50 ms.
         let c = CurrentSpec {
@@ -203,8 +203,8 @@ mod tests {
             noise_std: [0.5, 0.0, 0.0],
             ..SimConfig::default()
         };
-        let mut a = SimNode::new(config.clone()).unwrap();
-        let mut b = SimNode::new(config).unwrap();
+        let mut a = VesselSimLogic::new(config.clone()).unwrap();
+        let mut b = VesselSimLogic::new(config).unwrap();
         let n = 20_000;
         let mut sum2 = 0.0;
         for _ in 0..n {
@@ -216,8 +216,8 @@ mod tests {
         assert!((std - 0.5).abs() < 0.02, "std = {std}");
     }
 
-    fn otter() -> SimNode {
-        SimNode::new(SimConfig {
+    fn otter() -> VesselSimLogic {
+        VesselSimLogic::new(SimConfig {
             vessel_mode: "otter".into(),
             current: CurrentSpec {
                 speed_m_s: 0.4,
@@ -274,12 +274,12 @@ mod tests {
             hull: Some(hull),
             ..SimConfig::default()
         };
-        assert!(SimNode::new(config).is_err());
+        assert!(VesselSimLogic::new(config).is_err());
     }
 
     #[test]
     fn rejects_bad_values_and_keeps_the_old_ones() {
-        let mut sim = SimNode::new(SimConfig::default()).unwrap();
+        let mut sim = VesselSimLogic::new(SimConfig::default()).unwrap();
         assert!(sim.set_param("rate_hz", &ParamValue::Double(-1.0)).is_err());
         assert!(sim
             .set_param("vessel_mode", &ParamValue::String("boat".into()))

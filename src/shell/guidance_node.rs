@@ -21,7 +21,7 @@ use super::{
 };
 use adaptive_los_logic::frames::WorldFrame;
 use adaptive_los_logic::guidance::{
-    Activation, GuidanceConfig, GuidanceNode, Input, Mission, NoStep, NodeEvent, PoseInput,
+    Activation, GuidanceConfig, GuidanceLogic, Input, Mission, NoStep, NodeEvent, PoseInput,
 };
 use adaptive_los_logic::rate_limit::{RateLimiter, Verdict};
 use adaptive_los_logic::Level;
@@ -61,14 +61,14 @@ pub fn guidance_main<I: IntoIterator<Item = String>>(argv: I) -> Result<(), Node
     let Some((args, config)) = prepare::<GuidanceConfig, I>(argv, &GUIDANCE_HELP)? else {
         return Ok(());
     };
-    let core = Arc::new(Mutex::new(GuidanceNode::unconfigured(config.clone())?));
-    runtime()?.block_on(run_guidance(args, config, core))
+    let logic = Arc::new(Mutex::new(GuidanceLogic::unconfigured(config.clone())?));
+    runtime()?.block_on(run_guidance(args, config, logic))
 }
 
 /// The lifecycle callbacks: each transition of rcl's machine on the logic.
-fn lifecycle_callback(core: Arc<Mutex<GuidanceNode>>) -> LifecycleCallback {
+fn lifecycle_callback(logic: Arc<Mutex<GuidanceLogic>>) -> LifecycleCallback {
     Box::new(move |cb| {
-        let mut g = lock(&core);
+        let mut g = lock(&logic);
         match cb {
             Callback::Configure => g.configure(),
             Callback::Activate => g.activate(),
@@ -84,16 +84,16 @@ fn lifecycle_callback(core: Arc<Mutex<GuidanceNode>>) -> LifecycleCallback {
 async fn run_guidance(
     args: RosArgs,
     config: GuidanceConfig,
-    core: Arc<Mutex<GuidanceNode>>,
+    logic: Arc<Mutex<GuidanceLogic>>,
 ) -> Result<(), NodeError> {
     super::run_lives(
         &args,
         config,
-        &core,
+        &logic,
         "law state",
         |g| g.config().clone(),
-        GuidanceNode::note_dds_rebuild,
-        async |life, config, signals| run_dds_life(life, config, &core, signals).await,
+        GuidanceLogic::note_dds_rebuild,
+        async |life, config, signals| run_dds_life(life, config, &logic, signals).await,
     )
     .await
 }
@@ -110,20 +110,20 @@ fn lifecycle_state(a: Activation) -> State {
 async fn run_dds_life(
     life: &DdsLife,
     config: &GuidanceConfig,
-    core: &Arc<Mutex<GuidanceNode>>,
+    logic: &Arc<Mutex<GuidanceLogic>>,
     signals: &mut shutdown::ShutdownSignals,
 ) -> Result<LifeEnd, NodeError> {
     let args = life.args();
     let Some(context) = context_or_signal(args.enclave.as_deref(), signals).await? else {
         return Ok(LifeEnd::Exit);
     };
-    let mut node = build_node(args, config, core, context)?;
+    let mut node = build_node(args, config, logic, context)?;
 
     let io = GuidanceIo::new(&mut node, config.pose_input)?;
     let mut lifecycle = LifecycleServices::new(&mut node)?;
     let spinner = node.spawn_background_tokio()?;
     let watchdog = DdsWatchdog::arm();
-    let mut callback = lifecycle_callback(core.clone());
+    let mut callback = lifecycle_callback(logic.clone());
     match life {
         DdsLife::First(_) if config.autostart => {
             for t in ["configure", "activate"] {
@@ -133,7 +133,7 @@ async fn run_dds_life(
             }
         }
         DdsLife::First(_) => {}
-        DdsLife::Rebuilt(_) => lifecycle.restore(lifecycle_state(lock(core).activation())),
+        DdsLife::Rebuilt(_) => lifecycle.restore(lifecycle_state(lock(logic).activation())),
     }
     log::info!(
         "{} up: {} law, {}, waypoints {:?}",
@@ -147,7 +147,7 @@ async fn run_dds_life(
         // Err: the loop has already ended and waits for nothing.
         let _ = finalized_tx.send(());
     }));
-    let result = guidance_loop(&mut node, core, &io, signals, finalized, &watchdog).await;
+    let result = guidance_loop(&mut node, logic, &io, signals, finalized, &watchdog).await;
     io.close().await;
     // Publishers, subscriptions and services are gone now; stop the
     // spinner, then the participant, so nothing is torn down under a
@@ -304,18 +304,18 @@ async fn next_of<S: futures::Stream + Unpin>(s: &mut Option<S>) -> Option<S::Ite
 /// logic, set through the parameters, acknowledged on `path_status`.
 fn take_path(
     node: &mut RosNode,
-    core: &Mutex<GuidanceNode>,
+    logic: &Mutex<GuidanceLogic>,
     io: &GuidanceIo,
     fqn: &str,
     limiter: &mut RateLimiter<LogKey>,
     wall_s: f64,
     msg: Result<(PathMsg, MessageInfo), ReadError>,
 ) {
-    let Some(msg) = received(node, core, limiter, wall_s, Input::Path, msg) else {
+    let Some(msg) = received(node, logic, limiter, wall_s, Input::Path, msg) else {
         return;
     };
     let change = {
-        let mut g = lock(core);
+        let mut g = lock(logic);
         let world = g.config().default_world_frame;
         g.path_change(
             msg.header.stamp.to_nanos() as f64 * 1e-9,
@@ -370,7 +370,7 @@ pub const DROP_LOG_PERIOD_S: f64 = 5.0;
 
 async fn guidance_loop(
     node: &mut RosNode,
-    core: &Mutex<GuidanceNode>,
+    logic: &Mutex<GuidanceLogic>,
     io: &GuidanceIo,
     signals: &mut shutdown::ShutdownSignals,
     mut finalized: tokio::sync::oneshot::Receiver<()>,
@@ -413,7 +413,7 @@ async fn guidance_loop(
     let mut limiter = RateLimiter::new(DROP_LOG_PERIOD_S);
     let mut names = FrameNames::default();
     let start_status = {
-        let g = lock(core);
+        let g = lock(logic);
         match g.mission() {
             Mission::Waiting => convert::PathState::Waiting,
             _ => convert::PathState::Accepted(g.config().path_ne().map_or(0, |p| p.len() / 2)),
@@ -459,50 +459,50 @@ async fn guidance_loop(
                 }
             }
             Some(msg) = next_of(&mut position_stream) => {
-                let Some(msg) = received(node, core, &mut limiter, wall_s(), Input::Position, msg) else { continue };
+                let Some(msg) = received(node, logic, &mut limiter, wall_s(), Input::Position, msg) else { continue };
                 names.saw_world(&msg.header.frame_id);
                 let (now, judged_s) = (now_s(node), wall_s());
-                stepped = Some((convert::feed_position(&mut lock(core), &msg, now), msg.header.stamp, judged_s));
+                stepped = Some((convert::feed_position(&mut lock(logic), &msg, now), msg.header.stamp, judged_s));
             }
             Some(msg) = next_of(&mut odometry_stream) => {
-                let Some(msg) = received(node, core, &mut limiter, wall_s(), Input::Position, msg) else { continue };
+                let Some(msg) = received(node, logic, &mut limiter, wall_s(), Input::Position, msg) else { continue };
                 names.saw_world(&msg.header.frame_id);
                 let (now, judged_s) = (now_s(node), wall_s());
-                stepped = Some((convert::feed_odometry(&mut lock(core), &msg, now), msg.header.stamp, judged_s));
+                stepped = Some((convert::feed_odometry(&mut lock(logic), &msg, now), msg.header.stamp, judged_s));
             }
             Some(msg) = next_of(&mut fix_stream) => {
-                let Some(msg) = received(node, core, &mut limiter, wall_s(), Input::Position, msg) else { continue };
+                let Some(msg) = received(node, logic, &mut limiter, wall_s(), Input::Position, msg) else { continue };
                 let (now, judged_s) = (now_s(node), wall_s());
-                stepped = Some((convert::feed_fix(&mut lock(core), &msg, now), msg.header.stamp, judged_s));
+                stepped = Some((convert::feed_fix(&mut lock(logic), &msg, now), msg.header.stamp, judged_s));
             }
             Some(msg) = next_of(&mut heading_stream) => {
-                let Some(msg) = received(node, core, &mut limiter, wall_s(), Input::Heading, msg) else { continue };
+                let Some(msg) = received(node, logic, &mut limiter, wall_s(), Input::Heading, msg) else { continue };
                 let now = now_s(node);
-                let result = convert::feed_heading(&mut lock(core), &msg, now);
+                let result = convert::feed_heading(&mut lock(logic), &msg, now);
                 log_input(node, &mut limiter, wall_s(), &result, Vec::new());
                 continue;
             }
             Some(msg) = next_of(&mut imu_stream) => {
-                let Some(msg) = received(node, core, &mut limiter, wall_s(), Input::Heading, msg) else { continue };
+                let Some(msg) = received(node, logic, &mut limiter, wall_s(), Input::Heading, msg) else { continue };
                 let now = now_s(node);
-                let result = convert::feed_imu(&mut lock(core), &msg, now);
+                let result = convert::feed_imu(&mut lock(logic), &msg, now);
                 log_input(node, &mut limiter, wall_s(), &result, Vec::new());
                 continue;
             }
             Some(msg) = velocity_stream.next() => {
-                let Some(msg) = received(node, core, &mut limiter, wall_s(), Input::RelativeVelocity, msg) else { continue };
+                let Some(msg) = received(node, logic, &mut limiter, wall_s(), Input::RelativeVelocity, msg) else { continue };
                 names.saw_body(&msg.header.frame_id);
                 let now = now_s(node);
-                let result = convert::feed_velocity(&mut lock(core), &msg, now);
+                let result = convert::feed_velocity(&mut lock(logic), &msg, now);
                 log_input(node, &mut limiter, wall_s(), &result, Vec::new());
                 continue;
             }
             Some(msg) = path_stream.next() => {
-                take_path(node, core, io, &fqn, &mut limiter, wall_s(), msg);
+                take_path(node, logic, io, &fqn, &mut limiter, wall_s(), msg);
                 continue;
             }
             Some(msg) = next_of(&mut latched_stream) => {
-                take_path(node, core, io, &fqn, &mut limiter, wall_s(), msg);
+                take_path(node, logic, io, &fqn, &mut limiter, wall_s(), msg);
                 continue;
             }
             _ = latched_check.tick(), if look_for_latched => {
@@ -524,7 +524,7 @@ async fn guidance_loop(
                 }
                 let now = now_s(node);
                 let mut report = {
-                    let mut g = lock(core);
+                    let mut g = lock(logic);
                     g.on_clock(node.use_sim_time(), node.clock().sim_updates(), wall_s());
                     g.report(now)
                 };
@@ -550,7 +550,7 @@ async fn guidance_loop(
                     }
                 }
                 published("/diagnostics", io.diagnostics.publish(convert::diagnostic_array(&diag_name, &report, node.now_or_zero())));
-                publish_estimate(node, core, io, &fqn);
+                publish_estimate(node, logic, io, &fqn);
                 continue;
             }
         }
@@ -558,7 +558,7 @@ async fn guidance_loop(
             continue;
         };
         let (events, frame) = {
-            let mut g = lock(core);
+            let mut g = lock(logic);
             // Stopped between the judgement and now: the reference would
             // answer a position as old as the stop.
             if result.is_ok() {
@@ -576,7 +576,7 @@ async fn guidance_loop(
                 let status = out.adaptive().map(|a| a.estimate.status);
                 if status != estimate_said {
                     estimate_said = status;
-                    publish_estimate(node, core, io, &fqn);
+                    publish_estimate(node, logic, io, &fqn);
                 }
             }
             Err(n) => log::trace!("no step: {n:?}"),
@@ -597,9 +597,9 @@ async fn guidance_loop(
 
 /// `guidance/current/status` as the node logic reports it now, if there is
 /// an estimate.
-fn publish_estimate(node: &RosNode, core: &Mutex<GuidanceNode>, io: &GuidanceIo, fqn: &str) {
+fn publish_estimate(node: &RosNode, logic: &Mutex<GuidanceLogic>, io: &GuidanceIo, fqn: &str) {
     let (report, frame) = {
-        let g = lock(core);
+        let g = lock(logic);
         (g.estimate_report(now_s(node)), g.config().output_frame)
     };
     if let Some(e) = report {
@@ -616,7 +616,7 @@ fn publish_estimate(node: &RosNode, core: &Mutex<GuidanceNode>, io: &GuidanceIo,
 /// dropped in silence.
 fn received<M>(
     node: &RosNode,
-    core: &Mutex<GuidanceNode>,
+    logic: &Mutex<GuidanceLogic>,
     limiter: &mut RateLimiter<LogKey>,
     wall_s: f64,
     input: Input,
@@ -625,7 +625,7 @@ fn received<M>(
     match msg {
         Ok((m, info)) => {
             let now = now_s(node);
-            let mut g = lock(core);
+            let mut g = lock(logic);
             g.on_clock(node.use_sim_time(), node.clock().sim_updates(), wall_s);
             let ours = g.on_source(
                 input,
@@ -656,7 +656,7 @@ fn received<M>(
             }
         }
         Err(e) => {
-            lock(core).on_receive_error(input);
+            lock(logic).on_receive_error(input);
             let v = limiter.check(LogKey::ReceiveError(input), wall_s);
             if v != Verdict::Suppress {
                 node.log(

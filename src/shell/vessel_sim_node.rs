@@ -19,7 +19,7 @@ use super::{
 use adaptive_los_logic::frames::{quaternion_of_heading, WorldFrame};
 use adaptive_los_logic::rate_limit::{RateLimiter, Verdict};
 use adaptive_los_logic::vessel_sim::faults::DelayLine;
-use adaptive_los_logic::vessel_sim::{SimConfig, SimNode, SimOutput};
+use adaptive_los_logic::vessel_sim::{SimConfig, SimOutput, VesselSimLogic};
 use adaptive_los_ros::msg::{
     time_from_secs, Clock, Float64, Header, Odometry, Point, PointStamped, Pose,
     PoseWithCovariance, Quaternion, Twist, TwistStamped, TwistWithCovariance, Vector3,
@@ -49,8 +49,8 @@ pub fn sim_main<I: IntoIterator<Item = String>>(argv: I) -> Result<(), NodeError
         return Ok(());
     };
     config.hull = load_vessel_file(&config.vessel_file)?;
-    let core = Arc::new(Mutex::new(SimNode::new(config.clone())?));
-    runtime()?.block_on(run_sim(args, config, core))
+    let logic = Arc::new(Mutex::new(VesselSimLogic::new(config.clone())?));
+    runtime()?.block_on(run_sim(args, config, logic))
 }
 
 /// The hull in `vessel_file`: `None` for an empty name (the built-in
@@ -72,17 +72,17 @@ fn load_vessel_file(path: &str) -> Result<Option<HullParams>, NodeError> {
 async fn run_sim(
     args: RosArgs,
     config: SimConfig,
-    core: Arc<Mutex<SimNode>>,
+    logic: Arc<Mutex<VesselSimLogic>>,
 ) -> Result<(), NodeError> {
     // The vessel, its clock and the parameters set at run time stay.
     super::run_lives(
         &args,
         config,
-        &core,
+        &logic,
         "the vessel",
         |n| n.config().clone(),
         |_| {},
-        async |life, config, signals| run_dds_life(life, config, &core, signals).await,
+        async |life, config, signals| run_dds_life(life, config, &logic, signals).await,
     )
     .await
 }
@@ -90,14 +90,14 @@ async fn run_sim(
 async fn run_dds_life(
     life: &DdsLife,
     config: &SimConfig,
-    core: &Arc<Mutex<SimNode>>,
+    logic: &Arc<Mutex<VesselSimLogic>>,
     signals: &mut shutdown::ShutdownSignals,
 ) -> Result<LifeEnd, NodeError> {
     let args = life.args();
     let Some(context) = context_or_signal(args.enclave.as_deref(), signals).await? else {
         return Ok(LifeEnd::Exit);
     };
-    let mut node = build_node(args, config, core, context)?;
+    let mut node = build_node(args, config, logic, context)?;
 
     let io = SimIo::new(&mut node, config)?;
     let spinner = node.spawn_background_tokio()?;
@@ -123,10 +123,10 @@ async fn run_dds_life(
             &format!("sensor fault injection on: {:?}", config.faults),
         );
     }
-    let result = sim_loop(&mut node, core, config, &io, signals, first, &watchdog).await;
+    let result = sim_loop(&mut node, logic, config, &io, signals, first, &watchdog).await;
     io.close().await;
     if matches!(result, Ok(LifeEnd::Exit)) {
-        let counts = lock(core).fault_counts();
+        let counts = lock(logic).fault_counts();
         if counts != Default::default() {
             log::info!("faults injected: {counts:?}");
         }
@@ -307,7 +307,7 @@ fn rep105_odometry(s: &SimOutput) -> Odometry {
 
 async fn sim_loop(
     node: &mut RosNode,
-    core: &Mutex<SimNode>,
+    logic: &Mutex<VesselSimLogic>,
     config: &SimConfig,
     io: &SimIo,
     signals: &mut shutdown::ShutdownSignals,
@@ -384,11 +384,11 @@ async fn sim_loop(
                 }
             }
             Some(msg) = heading_stream.next() => match msg {
-                Ok((m, _)) => lock(core).on_heading_ref(m.data),
+                Ok((m, _)) => lock(logic).on_heading_ref(m.data),
                 Err(e) => receive_error(node, &mut limiter, wall_s(tokio::time::Instant::now()), "heading_ref", &e),
             },
             Some(msg) = surge_stream.next() => match msg {
-                Ok((m, _)) => lock(core).on_surge_ref(m.data),
+                Ok((m, _)) => lock(logic).on_surge_ref(m.data),
                 Err(e) => receive_error(node, &mut limiter, wall_s(tokio::time::Instant::now()), "surge_ref", &e),
             },
             _ = tokio::time::sleep_until(next_due.unwrap_or_else(tokio::time::Instant::now)), if next_due.is_some() => {
@@ -399,7 +399,7 @@ async fn sim_loop(
             }
             _ = ticker.tick() => {
                 let (s, publish_clock, faulty) = {
-                    let mut sim = lock(core);
+                    let mut sim = lock(logic);
                     let s = if first { sim.sample() } else { sim.tick() };
                     let faulty = sim.through_faults(&s);
                     (s, sim.config().clock_published(), faulty)
