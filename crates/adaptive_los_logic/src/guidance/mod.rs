@@ -442,18 +442,28 @@ impl GuidanceLogic {
         Ok(out)
     }
 
-    /// The checks of one position message, in order: finite, within
-    /// `max_position_m`, stamp not backwards (a jump back by more than
-    /// `input_timeout_s` restarts guidance instead), stamp not a glitch far
-    /// ahead; then heading and velocity fresh. Stamps are compared with the
-    /// last position that produced a step, so a position re-sent with the
-    /// same stamp after a "waiting"/"stale" answer is still accepted.
+    /// One position message: [`Self::admit`] it, step the law on it
+    /// ([`Self::step_law`]), and [`Self::record_step`].
     fn try_step(
         &mut self,
         stamp_s: f64,
         position_ned: PointNed,
         now_s: f64,
     ) -> Result<AnyOutput, NoStep> {
+        self.admit(stamp_s, position_ned, now_s)?;
+        let (out, heading_rad, v) = self.step_law(stamp_s, position_ned, now_s)?;
+        self.record_step(&out, stamp_s, position_ned, heading_rad, v, now_s);
+        Ok(out)
+    }
+
+    /// The checks of one position message, in order: finite, within
+    /// `max_position_m`, the node active, stamp not backwards (a jump back
+    /// by more than `input_timeout_s` restarts guidance instead), stamp not
+    /// a glitch far ahead, not late. Stamps are compared with the last
+    /// position that produced a step, so a position re-sent with the same
+    /// stamp after a "waiting"/"stale" answer is still accepted. An
+    /// admitted position is kept.
+    fn admit(&mut self, stamp_s: f64, position_ned: PointNed, now_s: f64) -> Result<(), NoStep> {
         inputs::check_position(stamp_s, position_ned, self.config.max_position_m)
             .map_err(|d| self.drop_input(d))?;
         if self.activation != Activation::Active {
@@ -511,7 +521,19 @@ impl GuidanceLogic {
             self.check_late(stamp_s, now_s)?;
         }
         self.record_position(position_ned, now_s);
+        Ok(())
+    }
 
+    /// The law's step on an admitted position: the clock running, heading
+    /// and velocity fresh, a path; across a gap or after an activation the
+    /// law's own restart. Returns the output with the heading and velocity
+    /// it used.
+    fn step_law(
+        &mut self,
+        stamp_s: f64,
+        position_ned: PointNed,
+        now_s: f64,
+    ) -> Result<(AnyOutput, f64, RelativeVelocity), NoStep> {
         if let Some(None) = self.clock_stalled {
             return Err(NoStep::ClockStalled { for_s: None });
         }
@@ -579,7 +601,22 @@ impl GuidanceLogic {
         if !output_is_finite(&out) {
             return Err(self.internal(format!("non-finite output {out:?}")));
         }
-        self.note_changes(&out);
+        Ok((out, heading_rad, v))
+    }
+
+    /// What a step leaves behind: the status changes it made, the stamp
+    /// the next position is compared with, and the ground-track check's
+    /// sample.
+    fn record_step(
+        &mut self,
+        out: &AnyOutput,
+        stamp_s: f64,
+        position_ned: PointNed,
+        heading_rad: f64,
+        v: RelativeVelocity,
+        now_s: f64,
+    ) {
+        self.note_changes(out);
         self.last_step = Some(Stamped {
             stamp_s,
             at_s: now_s,
@@ -597,7 +634,6 @@ impl GuidanceLogic {
                 c.velocity_ned_m_s,
             );
         }
-        Ok(out)
     }
 
     /// Keeps a position that passed its checks (its age, and how long it
