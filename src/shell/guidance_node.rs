@@ -3,28 +3,25 @@
 //! managed lifecycle (`lifecycle_msgs` services; `autostart` configures and
 //! activates at start).
 
+mod handlers;
+
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
-use adaptive_los_core::{AnyOutput, EstimateStatus};
+use adaptive_los_core::AnyOutput;
 use adaptive_los_ros::{Publisher, Subscription};
 use futures::StreamExt;
 use ros2_client::ros2::LogLevel;
 
 use super::cli::NodeHelp;
 use super::frame_names::FrameNames;
-use super::input_log::{log_input, ros_level, LogKey};
 use super::topics::{self, advertise, subscribe};
 use super::{
-    build_node, context_or_signal, convert, lock, now_s, prepare, published, runtime, DdsLife,
-    LifeEnd, NodeError, GUIDANCE_NODE_NAME, WATCHDOG_PERIOD,
+    build_node, context_or_signal, convert, lock, prepare, published, runtime, DdsLife, LifeEnd,
+    NodeError, GUIDANCE_NODE_NAME, WATCHDOG_PERIOD,
 };
 use adaptive_los_logic::frames::WorldFrame;
-use adaptive_los_logic::guidance::{
-    Activation, GuidanceConfig, GuidanceLogic, Input, Mission, NoStep, NodeEvent, PoseInput,
-};
-use adaptive_los_logic::rate_limit::{RateLimiter, Verdict};
-use adaptive_los_logic::Level;
+use adaptive_los_logic::guidance::{Activation, GuidanceConfig, GuidanceLogic, PoseInput};
 use adaptive_los_ros::lifecycle::{Callback, LifecycleCallback, LifecycleServices, Outcome, State};
 use adaptive_los_ros::msg::{
     DiagnosticArray, DiagnosticStatus, Float64, Imu, NavSatFix, Odometry, Path as PathMsg,
@@ -32,6 +29,7 @@ use adaptive_los_ros::msg::{
 };
 use adaptive_los_ros::watchdog::{DdsHealth, DdsWatchdog};
 use adaptive_los_ros::{shutdown, RosArgs, RosError, RosNode};
+use handlers::LoopState;
 
 /// What a failed receive reports (ros2-client's error type).
 type ReadError = ros2_client::ReadError;
@@ -300,63 +298,6 @@ async fn next_of<S: futures::Stream + Unpin>(s: &mut Option<S>) -> Option<S::Ite
     }
 }
 
-/// A `guidance/path` message, from either subscription: handed to the node
-/// logic, set through the parameters, acknowledged on `path_status`.
-fn take_path(
-    node: &mut RosNode,
-    logic: &Mutex<GuidanceLogic>,
-    io: &GuidanceIo,
-    fqn: &str,
-    limiter: &mut RateLimiter<LogKey>,
-    wall_s: f64,
-    msg: Result<(PathMsg, MessageInfo), ReadError>,
-) {
-    let Some(msg) = received(node, logic, limiter, wall_s, Input::Path, msg) else {
-        return;
-    };
-    let change = {
-        let mut g = lock(logic);
-        let world = g.config().default_world_frame;
-        g.path_change(
-            msg.header.stamp.to_nanos() as f64 * 1e-9,
-            convert::path_waypoints(&msg, world),
-        )
-    };
-    // (A path is taken in every lifecycle state: it is configuration.)
-    // Through the parameters, so that `waypoints` always shows the path in
-    // force.
-    let applied = change.and_then(|c| {
-        c.map_or(Ok(None), |c| {
-            node.set_params(&c).map(Some).map_err(|e| e.to_string())
-        })
-    });
-    let state = match applied {
-        Ok(None) => return,
-        Ok(Some(())) => {
-            node.log(
-                LogLevel::Info,
-                &format!(
-                    "new path with {} waypoints: the particle restarts at the first",
-                    msg.poses.len()
-                ),
-            );
-            convert::PathState::Accepted(msg.poses.len())
-        }
-        Err(e) => {
-            node.log(
-                LogLevel::Warn,
-                &format!("rejected path: {e}; keeping the old one"),
-            );
-            convert::PathState::Rejected(e.to_string())
-        }
-    };
-    published(
-        "path_status",
-        io.path_status
-            .publish(convert::path_status(fqn, Some(&msg), &state)),
-    );
-}
-
 /// How often the node looks for a latched writer of the path until it
 /// finds one.
 const LATCHED_CHECK_PERIOD: Duration = Duration::from_millis(250);
@@ -376,8 +317,6 @@ async fn guidance_loop(
     mut finalized: tokio::sync::oneshot::Receiver<()>,
     watchdog: &DdsWatchdog,
 ) -> Result<LifeEnd, NodeError> {
-    let fqn = node.fully_qualified_name();
-    let diag_name = format!("{fqn}: adaptive LOS guidance");
     let (
         mut position_stream,
         mut heading_stream,
@@ -405,27 +344,8 @@ async fn guidance_loop(
     let mut look_for_latched = true;
     let mut diag_timer = tokio::time::interval(Duration::from_secs(1));
     let mut watchdog_timer = tokio::time::interval(WATCHDOG_PERIOD);
-    let mut last_level = Level::Ok;
-    // Rate limits run on the wall clock: they protect the log, whatever
-    // the time scale of the node clock.
-    let started = std::time::Instant::now();
-    let wall_s = || started.elapsed().as_secs_f64();
-    let mut limiter = RateLimiter::new(DROP_LOG_PERIOD_S);
-    let mut names = FrameNames::default();
-    let start_status = {
-        let g = lock(logic);
-        match g.mission() {
-            Mission::Waiting => convert::PathState::Waiting,
-            _ => convert::PathState::Accepted(g.config().path_ne().map_or(0, |p| p.len() / 2)),
-        }
-    };
-    published(
-        "path_status",
-        io.path_status
-            .publish(convert::path_status(&fqn, None, &start_status)),
-    );
+    let mut st = LoopState::start(node, logic, io);
     let mut watched = std::time::Instant::now();
-    let mut estimate_said: Option<EstimateStatus> = None;
     loop {
         // Also here, not only on the timer: a backlog of inputs, each step
         // publishing into a dead event loop (every write blocking to its
@@ -437,234 +357,48 @@ async fn guidance_loop(
             }
         }
         // One guidance step (or none) from the pose input of this mode.
-        // The step, the position's stamp, and the wall time its age was
-        // judged at.
-        let stepped: Option<(Result<AnyOutput, NoStep>, Time, f64)>;
-        tokio::select! {
+        let stepped = tokio::select! {
             sig = signals.recv() => {
                 log::info!("{sig:?}: shutting down");
                 return Ok(LifeEnd::Exit);
             }
             Ok(()) = &mut finalized => {
-                node.log(LogLevel::Info, "lifecycle shutdown: finalized, exiting");
+                st.node.log(LogLevel::Info, "lifecycle shutdown: finalized, exiting");
                 // Time for the change_state reply, the transition events and
                 // this line to be acknowledged before the participant goes.
                 tokio::time::sleep(FINAL_LINGER).await;
                 return Ok(LifeEnd::Exit);
             }
-            _ = watchdog_timer.tick() => {
-                match watchdog.check() {
-                    health @ DdsHealth::Dead { .. } => return Ok(LifeEnd::DdsDied(health)),
-                    DdsHealth::Alive | DdsHealth::Unknown => continue,
-                }
-            }
-            Some(msg) = next_of(&mut position_stream) => {
-                let Some(msg) = received(node, logic, &mut limiter, wall_s(), Input::Position, msg) else { continue };
-                names.saw_world(&msg.header.frame_id);
-                let (now, judged_s) = (now_s(node), wall_s());
-                stepped = Some((convert::feed_position(&mut lock(logic), &msg, now), msg.header.stamp, judged_s));
-            }
-            Some(msg) = next_of(&mut odometry_stream) => {
-                let Some(msg) = received(node, logic, &mut limiter, wall_s(), Input::Position, msg) else { continue };
-                names.saw_world(&msg.header.frame_id);
-                let (now, judged_s) = (now_s(node), wall_s());
-                stepped = Some((convert::feed_odometry(&mut lock(logic), &msg, now), msg.header.stamp, judged_s));
-            }
-            Some(msg) = next_of(&mut fix_stream) => {
-                let Some(msg) = received(node, logic, &mut limiter, wall_s(), Input::Position, msg) else { continue };
-                let (now, judged_s) = (now_s(node), wall_s());
-                stepped = Some((convert::feed_fix(&mut lock(logic), &msg, now), msg.header.stamp, judged_s));
-            }
-            Some(msg) = next_of(&mut heading_stream) => {
-                let Some(msg) = received(node, logic, &mut limiter, wall_s(), Input::Heading, msg) else { continue };
-                let now = now_s(node);
-                let result = convert::feed_heading(&mut lock(logic), &msg, now);
-                log_input(node, &mut limiter, wall_s(), &result, Vec::new());
-                continue;
-            }
-            Some(msg) = next_of(&mut imu_stream) => {
-                let Some(msg) = received(node, logic, &mut limiter, wall_s(), Input::Heading, msg) else { continue };
-                let now = now_s(node);
-                let result = convert::feed_imu(&mut lock(logic), &msg, now);
-                log_input(node, &mut limiter, wall_s(), &result, Vec::new());
-                continue;
-            }
-            Some(msg) = velocity_stream.next() => {
-                let Some(msg) = received(node, logic, &mut limiter, wall_s(), Input::RelativeVelocity, msg) else { continue };
-                names.saw_body(&msg.header.frame_id);
-                let now = now_s(node);
-                let result = convert::feed_velocity(&mut lock(logic), &msg, now);
-                log_input(node, &mut limiter, wall_s(), &result, Vec::new());
-                continue;
-            }
-            Some(msg) = path_stream.next() => {
-                take_path(node, logic, io, &fqn, &mut limiter, wall_s(), msg);
-                continue;
-            }
-            Some(msg) = next_of(&mut latched_stream) => {
-                take_path(node, logic, io, &fqn, &mut limiter, wall_s(), msg);
-                continue;
-            }
+            _ = watchdog_timer.tick() => match watchdog.check() {
+                health @ DdsHealth::Dead { .. } => return Ok(LifeEnd::DdsDied(health)),
+                DdsHealth::Alive | DdsHealth::Unknown => None,
+            },
+            Some(msg) = next_of(&mut position_stream) => st.on_position(msg),
+            Some(msg) = next_of(&mut odometry_stream) => st.on_odometry(msg),
+            Some(msg) = next_of(&mut fix_stream) => st.on_fix(msg),
+            Some(msg) = next_of(&mut heading_stream) => { st.on_heading(msg); None }
+            Some(msg) = next_of(&mut imu_stream) => { st.on_imu(msg); None }
+            Some(msg) = velocity_stream.next() => { st.on_velocity(msg); None }
+            Some(msg) = path_stream.next() => { st.on_path(msg); None }
+            Some(msg) = next_of(&mut latched_stream) => { st.on_path(msg); None }
             _ = latched_check.tick(), if look_for_latched => {
-                let made = match node.latched_writer_seen(topics::PATH.name) {
-                    Ok(false) => continue,
-                    Ok(true) => node.create_subscription(topics::PATH.name, adaptive_los_ros::qos::latched_subscription()),
-                    Err(e) => Err(e),
-                };
-                look_for_latched = false;
-                match made {
-                    Ok(sub) => latched_stream = Some(Box::pin(io.path_latched.get_or_init(|| sub).async_stream())),
-                    Err(e) => node.log(LogLevel::Error, &format!("no latched path will be taken: {e}")),
-                }
-                continue;
-            }
-            _ = diag_timer.tick() => {
-                if let Err(e) = node.follow_clock_if_needed() {
-                    node.log(LogLevel::Error, &format!("use_sim_time: cannot follow /clock: {e}"));
-                }
-                let now = now_s(node);
-                let mut report = {
-                    let mut g = lock(logic);
-                    g.on_clock(node.use_sim_time(), node.clock().sim_updates(), wall_s());
-                    g.report(now)
-                };
-                report.values.push((
-                    "publish_failures".to_string(),
-                    super::PUBLISH_FAILURES.load(std::sync::atomic::Ordering::Relaxed).to_string(),
-                ));
-                report.values.push((
-                    "upstream_log_lines_suppressed".to_string(),
-                    super::cli::UPSTREAM_SUPPRESSED.load(std::sync::atomic::Ordering::Relaxed).to_string(),
-                ));
-                if report.level != last_level {
-                    // Waiting for sensors that never spoke yet is how every start begins.
-                    let level = if report.only_waiting { LogLevel::Info } else { ros_level(report.level) };
-                    node.log(level, &format!("status {:?}: {}", report.level, report.message));
-                    last_level = report.level;
-                }
-                for (key, n) in limiter.flush(wall_s()) {
-                    match key {
-                        LogKey::Dropped(input, reason) => node.log(LogLevel::Warn, &format!("dropped {n} more {input} messages ({}) in the last {DROP_LOG_PERIOD_S} s", reason.key())),
-                        LogKey::ReceiveError(input) => node.log(LogLevel::Warn, &format!("{n} more {input} messages could not be received in the last {DROP_LOG_PERIOD_S} s")),
-                        LogKey::Event(_) => {}
+                match st.latched_path_reader() {
+                    Ok(None) => {}
+                    Ok(Some(sub)) => {
+                        look_for_latched = false;
+                        latched_stream = Some(Box::pin(sub.async_stream()));
+                    }
+                    Err(e) => {
+                        look_for_latched = false;
+                        st.node.log(LogLevel::Error, &format!("no latched path will be taken: {e}"));
                     }
                 }
-                published("/diagnostics", io.diagnostics.publish(convert::diagnostic_array(&diag_name, &report, node.now_or_zero())));
-                publish_estimate(node, logic, io, &fqn);
-                continue;
+                None
             }
-        }
-        let Some((mut result, stamp, judged_s)) = stepped else {
-            continue;
+            _ = diag_timer.tick() => { st.on_diagnostics_tick(); None }
         };
-        let (events, frame) = {
-            let mut g = lock(logic);
-            // Stopped between the judgement and now: the reference would
-            // answer a position as old as the stop.
-            if result.is_ok() {
-                if let Err(late) = g.check_answer_delay(wall_s() - judged_s) {
-                    result = Err(late);
-                }
-            }
-            (g.take_events(), g.config().output_frame)
-        };
-        match &result {
-            Ok(out) => {
-                io.publish(out, stamp, frame, &names);
-                // current/status on a change of the law's status here, and
-                // once a second with the diagnostics: not a string per step.
-                let status = out.adaptive().map(|a| a.estimate.status);
-                if status != estimate_said {
-                    estimate_said = status;
-                    publish_estimate(node, logic, io, &fqn);
-                }
-            }
-            Err(n) => log::trace!("no step: {n:?}"),
-        }
-        if events.contains(&NodeEvent::RouteComplete) {
-            published(
-                "path_status",
-                io.path_status.publish(convert::path_status(
-                    &fqn,
-                    None,
-                    &convert::PathState::Complete,
-                )),
-            );
-        }
-        log_input(node, &mut limiter, wall_s(), &result, events);
-    }
-}
-
-/// `guidance/current/status` as the node logic reports it now, if there is
-/// an estimate.
-fn publish_estimate(node: &RosNode, logic: &Mutex<GuidanceLogic>, io: &GuidanceIo, fqn: &str) {
-    let (report, frame) = {
-        let g = lock(logic);
-        (g.estimate_report(now_s(node)), g.config().output_frame)
-    };
-    if let Some(e) = report {
-        published(
-            "current/status",
-            io.current_status
-                .publish(convert::estimate_status(fqn, &e, frame)),
-        );
-    }
-}
-
-/// The message of one receive, or `None` when the middleware failed to
-/// deliver it: counted in the diagnostics and logged (rate limited), never
-/// dropped in silence.
-fn received<M>(
-    node: &RosNode,
-    logic: &Mutex<GuidanceLogic>,
-    limiter: &mut RateLimiter<LogKey>,
-    wall_s: f64,
-    input: Input,
-    msg: Result<(M, MessageInfo), ReadError>,
-) -> Option<M> {
-    match msg {
-        Ok((m, info)) => {
-            let now = now_s(node);
-            let mut g = lock(logic);
-            g.on_clock(node.use_sim_time(), node.clock().sim_updates(), wall_s);
-            let ours = g.on_source(
-                input,
-                info.publisher_gid().to_bytes16(),
-                info.sequence_number(),
-                now,
-            );
-            // How long the sample was on its way, on the two wall clocks
-            // (not every middleware gives a source timestamp).
-            let delay_s = info.source_timestamp().and_then(|sent| {
-                let now_ns = std::time::SystemTime::now()
-                    .duration_since(std::time::UNIX_EPOCH)
-                    .ok()?
-                    .as_nanos();
-                Some((i128::try_from(now_ns).ok()? - i128::from(sent.to_nanos())) as f64 * 1e-9)
-            });
-            match delay_s {
-                Some(d) if ours && input == Input::Position => match g.check_queued(d, wall_s, now)
-                {
-                    Ok(()) => Some(m),
-                    Err(no) => {
-                        drop(g);
-                        log_input(node, limiter, wall_s, &Err::<(), _>(no), Vec::new());
-                        None
-                    }
-                },
-                _ => ours.then_some(m),
-            }
-        }
-        Err(e) => {
-            lock(logic).on_receive_error(input);
-            let v = limiter.check(LogKey::ReceiveError(input), wall_s);
-            if v != Verdict::Suppress {
-                node.log(
-                    LogLevel::Warn,
-                    &format!("cannot receive a {input} message: {e}{}", v.suffix()),
-                );
-            }
-            None
+        if let Some(stepped) = stepped {
+            st.answer(stepped);
         }
     }
 }
