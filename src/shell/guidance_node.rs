@@ -17,8 +17,8 @@ use super::cli::NodeHelp;
 use super::frame_names::FrameNames;
 use super::topics::{self, advertise, subscribe};
 use super::{
-    build_node, context_or_signal, convert, lock, prepare, published, runtime, DdsLife, LifeEnd,
-    NodeError, GUIDANCE_NODE_NAME, WATCHDOG_PERIOD,
+    convert, lock, node_of_life, prepare, published, runtime, DdsLife, LifeEnd, NodeError,
+    GUIDANCE_NODE_NAME, WATCHDOG_PERIOD,
 };
 use adaptive_los_logic::frames::WorldFrame;
 use adaptive_los_logic::guidance::{Activation, GuidanceConfig, GuidanceLogic, PoseInput};
@@ -111,11 +111,9 @@ async fn run_dds_life(
     logic: &Arc<Mutex<GuidanceLogic>>,
     signals: &mut shutdown::ShutdownSignals,
 ) -> Result<LifeEnd, NodeError> {
-    let args = life.args();
-    let Some(context) = context_or_signal(args.enclave.as_deref(), signals).await? else {
+    let Some(mut node) = node_of_life(life, config, logic, signals).await? else {
         return Ok(LifeEnd::Exit);
     };
-    let mut node = build_node(args, config, logic, context)?;
 
     let io = GuidanceIo::new(&mut node, config.pose_input)?;
     let mut lifecycle = LifecycleServices::new(&mut node)?;

@@ -212,6 +212,22 @@ fn build_node<T: NodeLogic + Send + 'static>(
         .build()
 }
 
+/// A new life's node: the context (see [`context_or_signal`]) and the node
+/// on it with its parameters ([`build_node`]); `None` if a signal came
+/// first.
+async fn node_of_life<T: NodeLogic + Send + 'static>(
+    life: &DdsLife,
+    config: &T::Config,
+    logic: &Arc<Mutex<T>>,
+    signals: &mut adaptive_los_ros::ShutdownSignals,
+) -> Result<Option<RosNode>, NodeError> {
+    let args = life.args();
+    let Some(context) = context_or_signal(args.enclave.as_deref(), signals).await? else {
+        return Ok(None);
+    };
+    Ok(Some(build_node(args, config, logic, context)?))
+}
+
 /// The context of a new life of the middleware side, from the
 /// environment and the `--enclave` argument; `None` if a signal came first
 /// (a node waiting for its Zenoh router).

@@ -13,8 +13,8 @@ use ros2_client::ros2::LogLevel;
 use super::cli::NodeHelp;
 use super::topics::{self, advertise, subscribe};
 use super::{
-    build_node, context_or_signal, lock, prepare, published, runtime, DdsLife, HullFileError,
-    LifeEnd, NodeError, FRAME_ID, SIM_NODE_NAME, WATCHDOG_PERIOD,
+    lock, node_of_life, prepare, published, runtime, DdsLife, HullFileError, LifeEnd, NodeError,
+    FRAME_ID, SIM_NODE_NAME, WATCHDOG_PERIOD,
 };
 use adaptive_los_logic::frames::{quaternion_of_heading, WorldFrame};
 use adaptive_los_logic::rate_limit::{RateLimiter, Verdict};
@@ -93,11 +93,9 @@ async fn run_dds_life(
     logic: &Arc<Mutex<VesselSimLogic>>,
     signals: &mut shutdown::ShutdownSignals,
 ) -> Result<LifeEnd, NodeError> {
-    let args = life.args();
-    let Some(context) = context_or_signal(args.enclave.as_deref(), signals).await? else {
+    let Some(mut node) = node_of_life(life, config, logic, signals).await? else {
         return Ok(LifeEnd::Exit);
     };
-    let mut node = build_node(args, config, logic, context)?;
 
     let io = SimIo::new(&mut node, config)?;
     let spinner = node.spawn_background_tokio()?;
