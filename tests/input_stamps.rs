@@ -4,6 +4,8 @@
 //! still used (it is fresh on arrival). Fed through the shell's message
 //! conversion, as the event loop does.
 
+// The node logic tests' helpers, shared with the logic crate's own tests.
+#[path = "../crates/adaptive_los_logic/tests/logic_support/mod.rs"]
 mod logic_support;
 
 use adaptive_los::shell::convert;

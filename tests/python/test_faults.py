@@ -5,7 +5,7 @@ and it resumes by itself; SIGINT ends it within 1 s with exit code 0.
 No output ever carries a non-finite number.
 
 The Rust-side tests of the same behaviour, in more depth, are
-tests/faults_logic.rs (no DDS) and tests/faults_dds.rs.
+crates/adaptive_los_logic/tests/faults_logic.rs (no DDS) and tests/faults_dds.rs.
 """
 
 import math

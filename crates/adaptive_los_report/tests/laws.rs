@@ -1,5 +1,7 @@
 //! The comparison laws (LOS, ILOS, ALOS) against what physics says on the
 //! paper's Section VI scenario, and the common `GuidanceLaw` interface.
+//! Here, in the report crate, because it runs the comparison study and
+//! checks its table; it builds no middleware.
 
 use adaptive_los_core::laws::alos::AlosDetail;
 use adaptive_los_core::laws::ilos::IlosDetail;

@@ -14,7 +14,7 @@ use adaptive_los_logic::vessel_sim::faults::{FaultConfig, StuckSensor};
 use adaptive_los_logic::vessel_sim::SimConfig;
 use adaptive_los_logic::Level;
 use adaptive_los_offline::CurrentSpec;
-use adaptive_los_ros::ParamValue;
+use adaptive_los_params::ParamValue;
 use logic_support::*;
 
 // ------------------------------------------------------ degenerate motion
