@@ -39,8 +39,8 @@ use ros2_client::{NodeName, NodeOptions};
 
 use super::args::RosArgs;
 use super::context::context_from_env;
-use super::error::{BackendError, RosError};
-use super::middleware::{Context, Node};
+use super::error::RosError;
+use super::middleware::{BackendError, Context, Node};
 use super::node::RosNode;
 use super::param_server::{ParamCallback, ParamStore, USE_SIM_TIME};
 use adaptive_los_params::{Descriptor, ParamError, ParamValue};

@@ -2,11 +2,8 @@
 
 use super::args::ArgsError;
 use super::context::ContextError;
+use super::middleware::BackendError;
 use super::names::NameError;
-
-/// A middleware error, kept as the source whichever backend raised it (DDS
-/// and Zenoh have their own error types).
-pub type BackendError = Box<dyn std::error::Error + Send + Sync>;
 
 /// Anything that can go wrong setting up or running ROS plumbing.
 #[derive(Debug, thiserror::Error)]

@@ -68,8 +68,8 @@ pub use context::{
     context_from_env, create_context, create_context_secured, ContextConfig, ContextError,
     DiscoveryRange,
 };
-pub use error::{BackendError, RosError};
-pub use middleware::{Context, Publisher, Rmw, Server, Subscription};
+pub use error::RosError;
+pub use middleware::{BackendError, Context, Publisher, Rmw, Server, Subscription};
 pub use msg::RosMessage;
 pub use node::RosNode;
 pub use param::{ParamValue, ParamValueError};

@@ -8,10 +8,13 @@
 //! the crate sees only these, so ROS arguments, parameters, sim time and
 //! the lifecycle are one code path on both.
 
-use super::error::BackendError;
 use futures::stream::FusedStream;
 use futures::StreamExt;
 use ros2_client::{MessageInfo, ReadError, RmwRequestId, WriteError};
+
+/// A middleware error, kept as the source whichever backend raised it (DDS
+/// and Zenoh have their own error types).
+pub type BackendError = Box<dyn std::error::Error + Send + Sync>;
 
 /// ROS's name for a middleware, as `RMW_IMPLEMENTATION` spells it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
