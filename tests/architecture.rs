@@ -68,6 +68,9 @@ const LAYERS: &[(&str, &[&str])] = &[
 const MIDDLEWARE_PACKAGES: &[&str] = &["ros2-client", "rustdds", "tokio", "zenoh", "mio"];
 /// Crates allowed [`MIDDLEWARE_PACKAGES`].
 const MIDDLEWARE_CRATES: &[&str] = &["adaptive_los_ros", "adaptive_los"];
+/// The middleware itself: the product reaches it only through the ROS
+/// plumbing's seam, never as a direct dependency.
+const SEAM_ONLY: &[&str] = &["ros2-client", "rustdds", "zenoh"];
 /// Plotting: only the report layer and the product.
 const PLOTTING_CRATES: &[&str] = &["adaptive_los_report", "adaptive_los"];
 
@@ -337,6 +340,11 @@ fn each_crate_depends_only_on_the_layers_below_it() {
             let n = names[d].as_str();
             if ours.contains(n) && !allowed.contains(&n) {
                 problems.push(format!("{krate} depends on {n} (may: {allowed:?})"));
+            }
+            if *krate == "adaptive_los" && SEAM_ONLY.contains(&n) {
+                problems.push(format!(
+                    "{krate} depends on {n} directly, not through adaptive_los_ros"
+                ));
             }
         }
         // Everything it pulls in, by any path.

@@ -284,7 +284,7 @@ async fn watch(opts: &DemoOptions) -> Result<DemoResult, NodeError> {
 /// The message of one receive, or `None` when the middleware could not
 /// deliver it: counted in `lost`, the first one logged.
 fn received<M, I>(
-    msg: Result<(M, I), ros2_client::ReadError>,
+    msg: Result<(M, I), adaptive_los_ros::ReadError>,
     topic: &str,
     lost: &mut u64,
 ) -> Option<M> {

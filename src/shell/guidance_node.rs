@@ -9,9 +9,9 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use adaptive_los_core::AnyOutput;
+use adaptive_los_ros::LogLevel;
 use adaptive_los_ros::{Publisher, Subscription};
 use futures::StreamExt;
-use ros2_client::ros2::LogLevel;
 
 use super::cli::NodeHelp;
 use super::frame_names::FrameNames;
@@ -31,11 +31,7 @@ use adaptive_los_ros::watchdog::{DdsHealth, DdsWatchdog};
 use adaptive_los_ros::{shutdown, RosArgs, RosError, RosNode};
 use handlers::LoopState;
 
-/// What a failed receive reports (ros2-client's error type).
-type ReadError = ros2_client::ReadError;
-
-/// What a receive says about the sample (writer, sequence number).
-type MessageInfo = ros2_client::MessageInfo;
+use adaptive_los_ros::{MessageInfo, ReadError};
 
 /// What `guidance_node --help` says.
 pub const GUIDANCE_HELP: NodeHelp = NodeHelp {

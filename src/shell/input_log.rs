@@ -2,7 +2,7 @@
 //! and the node's events, rate limited.
 
 use adaptive_los_core::EstimateStatus;
-use ros2_client::ros2::LogLevel;
+use adaptive_los_ros::LogLevel;
 
 use adaptive_los_logic::guidance::{DropReason, Input, NoStep, NodeEvent};
 use adaptive_los_logic::rate_limit::{RateLimiter, Verdict};

@@ -6,9 +6,9 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use adaptive_los_core::HullParams;
+use adaptive_los_ros::LogLevel;
 use adaptive_los_ros::{Publisher, Subscription};
 use futures::StreamExt;
-use ros2_client::ros2::LogLevel;
 
 use super::cli::NodeHelp;
 use super::topics::{self, advertise, subscribe};
@@ -441,7 +441,7 @@ fn receive_error(
     limiter: &mut RateLimiter<&'static str>,
     wall_s: f64,
     topic: &'static str,
-    e: &ros2_client::ReadError,
+    e: &adaptive_los_ros::ReadError,
 ) {
     let v = limiter.check(topic, wall_s);
     if v != Verdict::Suppress {

@@ -69,7 +69,9 @@ pub use context::{
     DiscoveryRange,
 };
 pub use error::RosError;
-pub use middleware::{BackendError, Context, Publisher, Rmw, Server, Subscription};
+pub use middleware::{
+    BackendError, Context, LogLevel, MessageInfo, Publisher, ReadError, Rmw, Server, Subscription,
+};
 pub use msg::RosMessage;
 pub use node::RosNode;
 pub use param::{ParamValue, ParamValueError};

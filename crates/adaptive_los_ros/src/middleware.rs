@@ -10,11 +10,21 @@
 
 use futures::stream::FusedStream;
 use futures::StreamExt;
-use ros2_client::{MessageInfo, ReadError, RmwRequestId, WriteError};
+use ros2_client::{RmwRequestId, WriteError};
 
 /// A middleware error, kept as the source whichever backend raised it (DDS
 /// and Zenoh have their own error types).
 pub type BackendError = Box<dyn std::error::Error + Send + Sync>;
+
+/// What a receive says about its sample (writer, sequence number, source
+/// time), on either backend.
+pub type MessageInfo = ros2_client::MessageInfo;
+
+/// Why a receive failed, on either backend.
+pub type ReadError = ros2_client::ReadError;
+
+/// A `/rosout` severity.
+pub type LogLevel = ros2_client::ros2::LogLevel;
 
 /// ROS's name for a middleware, as `RMW_IMPLEMENTATION` spells it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -6,7 +6,7 @@ use std::sync::Mutex;
 use std::time::Instant;
 
 use adaptive_los_core::{AnyOutput, EstimateStatus};
-use ros2_client::ros2::LogLevel;
+use adaptive_los_ros::LogLevel;
 
 use super::super::frame_names::FrameNames;
 use super::super::input_log::{log_input, ros_level, LogKey};
