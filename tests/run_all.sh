@@ -22,9 +22,10 @@
 # Ends with a summary line "run_all: N passed, N failed, N skipped" and exits
 # non-zero if anything failed.
 #
-# Disk: a clean run writes about N GB (target/ and the venvs); it prints the
-# free space before each step, and removes the patched RustDDS's own build
-# (target/rustdds) once its tests have run, since nothing later needs it.
+# Disk: it prints the free space before each step, and removes the patched
+# RustDDS's own build (target/rustdds) once its tests have run, since
+# nothing later needs it; with RUN_ALL_PRUNE=1 (CI sets it) also the debug
+# build (target/debug) once the debug tests have run.
 # Incremental compilation is off (CARGO_INCREMENTAL=0 unless set): it only
 # helps the next edit, and doubles what the debug build writes.
 #
@@ -138,6 +139,10 @@ run_step() {
 
 run_step cargo-test cargo cargo test --workspace --all-targets --no-fail-fast
 run_step cargo-doctest cargo cargo test --workspace --doc
+if [[ "${RUN_ALL_PRUNE:-0}" == 1 ]]; then
+  log "RUN_ALL_PRUNE=1: removing target/debug (the rest of the run builds in release)"
+  rm -rf "$ROOT/target/debug"
+fi
 # Its own workspace ignores this one's profiles: line tables only here too.
 run_step rustdds-patched cargo env CARGO_PROFILE_DEV_DEBUG=line-tables-only \
   cargo test --locked --manifest-path crates/rustdds/Cargo.toml --lib --target-dir "$ROOT/target/rustdds"
