@@ -67,7 +67,7 @@ enum Command {
     },
     /// Run the guidance node (same as the `guidance_node` binary).
     #[command(hide = true, disable_help_flag = true, disable_version_flag = true)]
-    GuidanceLogic {
+    GuidanceNode {
         /// ROS arguments (`--ros-args ...`).
         #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
         args: Vec<String>,
@@ -573,7 +573,7 @@ fn demo(
 fn main() -> Result<()> {
     let cli = Cli::parse();
     match &cli.command {
-        Command::GuidanceLogic { args } => node_main("guidance_node", args, guidance_main),
+        Command::GuidanceNode { args } => node_main("guidance_node", args, guidance_main),
         Command::VesselSimNode { args } => node_main("vessel_sim_node", args, sim_main),
         _ => {}
     }
@@ -591,7 +591,7 @@ fn main() -> Result<()> {
             log_dir.clone(),
             *vessel,
         ),
-        Command::GuidanceLogic { .. } | Command::VesselSimNode { .. } => Ok(()),
+        Command::GuidanceNode { .. } | Command::VesselSimNode { .. } => Ok(()),
         Command::ParamsFile { node } => {
             print!(
                 "{}",
