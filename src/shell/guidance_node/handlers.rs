@@ -166,14 +166,8 @@ impl<'a> LoopState<'a> {
                 convert::path_waypoints(&msg, world),
             )
         };
-        let applied = change.and_then(|c| {
-            c.map_or(Ok(None), |c| {
-                self.node
-                    .set_params(&c)
-                    .map(Some)
-                    .map_err(|e| e.to_string())
-            })
-        });
+        let applied =
+            change.and_then(|c| c.map_or(Ok(None), |c| self.node.set_params(&c).map(Some)));
         let state = match applied {
             Ok(None) => return,
             Ok(Some(())) => {

@@ -7,7 +7,7 @@ use adaptive_los_core::{AnyOutput, EstimateStatus};
 use super::config::{GuidanceConfig, WAYPOINTS, WAYPOINTS_GEO};
 use super::events::NodeEvent;
 use super::GuidanceLogic;
-use adaptive_los_params::ParamValue;
+use adaptive_los_params::{ParamError, ParamValue};
 
 /// Where the node is in its managed lifecycle (rcl's primary states; the
 /// shell runs the state machine and calls the transitions). Only an active
@@ -89,7 +89,7 @@ impl GuidanceLogic {
         &mut self,
         stamp_s: f64,
         flat_ne: Vec<f64>,
-    ) -> Result<Option<Vec<(String, ParamValue)>>, String> {
+    ) -> Result<Option<Vec<(String, ParamValue)>>, ParamError> {
         if self
             .last_path
             .as_ref()
@@ -98,10 +98,10 @@ impl GuidanceLogic {
             return Ok(None);
         }
         if flat_ne.len() < 4 {
-            return Err(format!(
+            return Err(ParamError::Invalid(format!(
                 "a path needs at least 2 waypoints, got {} (to end the mission, set waypoints to [])",
                 flat_ne.len() / 2
-            ));
+            )));
         }
         self.last_path = Some((stamp_s, flat_ne.clone()));
         let mut change = vec![(WAYPOINTS.to_string(), ParamValue::DoubleArray(flat_ne))];
