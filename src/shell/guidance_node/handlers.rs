@@ -22,8 +22,8 @@ use adaptive_los_ros::{RosError, RosNode, Subscription};
 /// A received message, or why the middleware could not deliver one.
 type Received<M> = Result<(M, MessageInfo), ReadError>;
 
-/// One guidance step (or none): the logic's answer, the position's stamp,
-/// and the wall time its age was judged at.
+/// A position handed to the logic: its answer (a step, or why none), the
+/// position's stamp, and the wall time its age was judged at.
 pub(super) struct Stepped {
     result: Result<AnyOutput, NoStep>,
     stamp: Time,
