@@ -121,7 +121,8 @@ count_pytest() {
 }
 
 # run_step NAME COUNTER CMD...: run, tee to a log, count tests; a failing
-# command that reported no failing test counts as one failure.
+# command that reported no failing test counts as one failure, and so does
+# a test step (COUNTER cargo or pytest) that ran no test.
 run_step() {
   local name=$1 counter=$2 logf="$LOGDIR/$1.log" rc=0 before=$failed start=$SECONDS
   shift 2
@@ -133,6 +134,11 @@ run_step() {
     pytest) count_pytest "$logf" ;;
   esac
   if [[ $rc -ne 0 && $failed -eq $before ]]; then failed=$((failed + 1)); fi
+  # A test step that ran nothing (a filter that no longer matches) fails.
+  if [[ $counter != none && $counted -eq 0 ]]; then
+    log "$name ran no test"
+    failed=$((failed + 1)) rc=1
+  fi
   steps+=("$(printf '%-20s %-4s %4s tests %4ss' "$name" "$([[ $rc -eq 0 ]] && echo ok || echo FAIL)" "$counted" "$((SECONDS - start))")")
   return 0
 }
@@ -152,10 +158,10 @@ rm -rf "$ROOT/target/rustdds"
 # reuses), so its binaries would otherwise replace the feature build's.
 run_step colcon-package pytest "$ROOT/tests/colcon_package.sh"
 run_step cargo-build-release none cargo build --release --features zenoh,security --bins --examples
-# The unit tests of the ROS plumbing with both features (Zenoh session
-# config, router check; security decisions), in release so they reuse the
-# build above.
-run_step cargo-test-features cargo cargo test --release --features zenoh,security --lib ros::
+# The unit tests of the ROS plumbing crate with both features (Zenoh
+# session config, router check; security decisions), in release so they
+# reuse the build above.
+run_step cargo-test-features cargo cargo test --release -p adaptive_los_ros --features zenoh,security --lib
 
 for d in $DISTROS; do
   if venv_ok "$d"; then
