@@ -159,9 +159,10 @@ rm -rf "$ROOT/target/rustdds"
 run_step colcon-package pytest "$ROOT/tests/colcon_package.sh"
 run_step cargo-build-release none cargo build --release --features zenoh,security --bins --examples
 # The unit tests of the ROS plumbing crate with both features (Zenoh
-# session config, router check; security decisions), in release so they
-# reuse the build above.
-run_step cargo-test-features cargo cargo test --release -p adaptive_los_ros --features zenoh,security --lib
+# session config, router check; security decisions), in release and beside
+# the product (the same feature resolution) so they reuse the build above.
+run_step cargo-test-features cargo cargo test --release -p adaptive_los -p adaptive_los_ros \
+  --features adaptive_los/zenoh,adaptive_los/security --lib
 
 for d in $DISTROS; do
   if venv_ok "$d"; then
