@@ -27,7 +27,8 @@
 # nothing later needs it; with RUN_ALL_PRUNE=1 (CI sets it) also the debug
 # build (target/debug) once the debug tests have run.
 # Incremental compilation is off (CARGO_INCREMENTAL=0 unless set): it only
-# helps the next edit, and doubles what the debug build writes.
+# helps the next edit, and adds about half again to what the debug build
+# writes (3.1 GB on 5.8 GB here, before line tables).
 #
 # Environment knobs: PYTHON (interpreter for new venvs, default python3),
 # ROS_DOMAIN_ID (default 0), RUN_ALL_DISTROS (default "jazzy kilted").
