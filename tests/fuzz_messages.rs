@@ -14,6 +14,7 @@ use adaptive_los_logic::frames::WorldFrame;
 use adaptive_los_logic::guidance::{
     output_is_finite, GuidanceConfig, GuidanceLogic, Input, NoStep, RelativeVelocity, WAYPOINTS,
 };
+use adaptive_los_logic::NodeLogic;
 use adaptive_los_ros::msg::{
     Float64, Header, Imu, NavSatFix, NavSatStatus, Odometry, Path, Point, PointStamped, Pose,
     PoseStamped, PoseWithCovariance, Quaternion, Time, Twist, TwistStamped, Vector3,

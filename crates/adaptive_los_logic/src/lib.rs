@@ -61,23 +61,3 @@ pub trait NodeLogic {
         changes: &[(String, adaptive_los_params::ParamValue)],
     ) -> Result<(), adaptive_los_params::ParamError>;
 }
-
-impl NodeLogic for guidance::GuidanceLogic {
-    type Config = guidance::GuidanceConfig;
-    fn set_params(
-        &mut self,
-        changes: &[(String, adaptive_los_params::ParamValue)],
-    ) -> Result<(), adaptive_los_params::ParamError> {
-        guidance::GuidanceLogic::set_params(self, changes)
-    }
-}
-
-impl NodeLogic for vessel_sim::VesselSimLogic {
-    type Config = vessel_sim::SimConfig;
-    fn set_params(
-        &mut self,
-        changes: &[(String, adaptive_los_params::ParamValue)],
-    ) -> Result<(), adaptive_los_params::ParamError> {
-        vessel_sim::VesselSimLogic::set_params(self, changes)
-    }
-}

@@ -16,6 +16,7 @@ use adaptive_los_logic::guidance::{
     output_is_finite, DropReason, GuidanceConfig, GuidanceLogic, Input, NoStep, NodeEvent,
 };
 use adaptive_los_logic::Level;
+use adaptive_los_logic::NodeLogic;
 use adaptive_los_params::ParamValue;
 use logic_support::*;
 

@@ -27,6 +27,7 @@ pub use water_check::{WaterCheck, WaterFinding};
 
 use adaptive_los_core::{AnyLaw, AnyOutput, GuidanceLaw, LawKind, PointNed, WaypointPath};
 
+use crate::NodeLogic;
 use adaptive_los_params::{ParamError, ParamTable, ParamValue};
 use admission::{ClockRate, LateCheck, QueueCheck, SurgeGlitch, SurgeVerdict};
 use diagnostics::Counters;
@@ -301,50 +302,6 @@ impl GuidanceLogic {
         self.set_params(&[(name.to_string(), value.clone())])
     }
 
-    /// Applies several parameters as one change, checked on the combined
-    /// configuration: all are taken or none.
-    ///
-    /// # Errors
-    /// The reason the change is rejected; nothing changes then.
-    pub fn set_params(&mut self, changes: &[(String, ParamValue)]) -> Result<(), ParamError> {
-        let next = self.config.with_all(changes)?;
-        let next_path_ne = next.path_ne()?;
-        let new_path = next_path_ne != self.config.path_ne()?;
-        let restart = next.law_kind != self.config.law_kind || new_path;
-        // Build what can fail before anything changes.
-        let path = if new_path && next.has_path() {
-            Some(WaypointPath::from_flat(&next_path_ne)?)
-        } else {
-            None
-        };
-        match &mut self.law {
-            // The paper's law takes new gains without losing its estimate.
-            Some(AnyLaw::Adaptive(l)) if next.law_kind == LawKind::Adaptive && next.has_path() => {
-                l.set_params(next.law)?;
-                if let Some(path) = path {
-                    l.set_path(path);
-                }
-            }
-            // The comparison laws are rebuilt (their states restart), and
-            // a law comes and goes with the path.
-            law if restart || next.law != self.config.law || law.is_some() != next.has_path() => {
-                *law = next.build_law()?;
-            }
-            _ => {}
-        }
-        if restart {
-            self.last_step = None;
-            self.suspect = None;
-            self.last = None;
-            self.hull_slow_said = false;
-        }
-        if let Some(e) = particle_faster_than_hull(Some(&self.config), &next) {
-            self.event(e);
-        }
-        self.config = next;
-        Ok(())
-    }
-
     /// The law in force.
     pub fn law_kind(&self) -> LawKind {
         self.config.law_kind
@@ -489,5 +446,53 @@ impl GuidanceLogic {
     /// Messages on `input` the middleware could not deliver so far.
     pub fn receive_errors(&self, input: Input) -> u64 {
         self.counters.receive_errors[input.index()]
+    }
+}
+
+impl NodeLogic for GuidanceLogic {
+    type Config = GuidanceConfig;
+
+    /// Applies several parameters as one change, checked on the combined
+    /// configuration: all are taken or none.
+    ///
+    /// # Errors
+    /// The reason the change is rejected; nothing changes then.
+    fn set_params(&mut self, changes: &[(String, ParamValue)]) -> Result<(), ParamError> {
+        let next = self.config.with_all(changes)?;
+        let next_path_ne = next.path_ne()?;
+        let new_path = next_path_ne != self.config.path_ne()?;
+        let restart = next.law_kind != self.config.law_kind || new_path;
+        // Build what can fail before anything changes.
+        let path = if new_path && next.has_path() {
+            Some(WaypointPath::from_flat(&next_path_ne)?)
+        } else {
+            None
+        };
+        match &mut self.law {
+            // The paper's law takes new gains without losing its estimate.
+            Some(AnyLaw::Adaptive(l)) if next.law_kind == LawKind::Adaptive && next.has_path() => {
+                l.set_params(next.law)?;
+                if let Some(path) = path {
+                    l.set_path(path);
+                }
+            }
+            // The comparison laws are rebuilt (their states restart), and
+            // a law comes and goes with the path.
+            law if restart || next.law != self.config.law || law.is_some() != next.has_path() => {
+                *law = next.build_law()?;
+            }
+            _ => {}
+        }
+        if restart {
+            self.last_step = None;
+            self.suspect = None;
+            self.last = None;
+            self.hull_slow_said = false;
+        }
+        if let Some(e) = particle_faster_than_hull(Some(&self.config), &next) {
+            self.event(e);
+        }
+        self.config = next;
+        Ok(())
     }
 }

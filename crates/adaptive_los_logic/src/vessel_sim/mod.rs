@@ -17,6 +17,7 @@ use rand::rngs::StdRng;
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
 
+use crate::NodeLogic;
 use adaptive_los_params::{ParamError, ParamTable, ParamValue};
 use faults::{Delayed, FaultCounts, Faults};
 
@@ -75,32 +76,6 @@ impl VesselSimLogic {
     /// The reason the value is rejected; nothing changes then.
     pub fn set_param(&mut self, name: &str, value: &ParamValue) -> Result<(), ParamError> {
         self.set_params(&[(name.to_string(), value.clone())])
-    }
-
-    /// Applies several parameters as one change, checked on the combined
-    /// configuration: all are taken or none.
-    ///
-    /// # Errors
-    /// The reason the change is rejected; nothing changes then.
-    pub fn set_params(&mut self, changes: &[(String, ParamValue)]) -> Result<(), ParamError> {
-        let next = self.config.with_all(changes)?;
-        let hull_kept = next.vessel_mode == self.config.vessel_mode
-            && matches!(self.vessel.mode, VesselMode::Hull(_));
-        // The hull's thrusts and controller states carry over while it
-        // stays the mode (its file is start-only); the kinematic modes
-        // take their gains afresh.
-        if !hull_kept {
-            let mode = next.mode()?;
-            if matches!(self.vessel.mode, VesselMode::Hull(_)) {
-                // Only the hull has sway dynamics.
-                self.vessel.state.vr_m_s = 0.0;
-            }
-            self.vessel.mode = mode;
-        }
-        self.vessel.current_ned_m_s = next.current.velocity_ned_m_s();
-        self.faults.set_config(next.faults);
-        self.config = next;
-        Ok(())
     }
 
     /// A sample through the configured sensor faults: what to publish and
@@ -167,6 +142,36 @@ impl VesselSimLogic {
         self.vessel.advance(psi_d, u_rd, dt);
         self.t_s += dt;
         self.sample()
+    }
+}
+
+impl NodeLogic for VesselSimLogic {
+    type Config = SimConfig;
+
+    /// Applies several parameters as one change, checked on the combined
+    /// configuration: all are taken or none.
+    ///
+    /// # Errors
+    /// The reason the change is rejected; nothing changes then.
+    fn set_params(&mut self, changes: &[(String, ParamValue)]) -> Result<(), ParamError> {
+        let next = self.config.with_all(changes)?;
+        let hull_kept = next.vessel_mode == self.config.vessel_mode
+            && matches!(self.vessel.mode, VesselMode::Hull(_));
+        // The hull's thrusts and controller states carry over while it
+        // stays the mode (its file is start-only); the kinematic modes
+        // take their gains afresh.
+        if !hull_kept {
+            let mode = next.mode()?;
+            if matches!(self.vessel.mode, VesselMode::Hull(_)) {
+                // Only the hull has sway dynamics.
+                self.vessel.state.vr_m_s = 0.0;
+            }
+            self.vessel.mode = mode;
+        }
+        self.vessel.current_ned_m_s = next.current.velocity_ned_m_s();
+        self.faults.set_config(next.faults);
+        self.config = next;
+        Ok(())
     }
 }
 
