@@ -8,7 +8,9 @@ use std::path::PathBuf;
 
 use adaptive_los::adaptive_los_core::{HullParams, LawKind};
 use adaptive_los::shell::demo::{final_table, run_demo, DemoOptions, DemoVessel};
-use adaptive_los::shell::{cli, exit_with, guidance_main, sim_main, HullFileError, NodeError};
+use adaptive_los::shell::{
+    cli, exit_with, guidance_main, one_line, read_hull_file, sim_main, NodeError,
+};
 use adaptive_los_logic::guidance::GuidanceConfig;
 use adaptive_los_logic::vessel_sim::SimConfig;
 use adaptive_los_offline::{Scenario, SummaryBuilder, VesselKind};
@@ -219,18 +221,8 @@ struct ScenarioArgs {
 /// Reads a hull file; an unreadable or invalid one ends the program with one
 /// line on stderr and exit code 2, as a bad argument does.
 fn load_vessel_file(path: &std::path::Path) -> HullParams {
-    let load = || -> Result<HullParams, HullFileError> {
-        Ok(adaptive_los_offline::hull_from_yaml(
-            &std::fs::read_to_string(path)?,
-        )?)
-    };
-    load().unwrap_or_else(|e| {
-        let one_line = e
-            .to_string()
-            .split_whitespace()
-            .collect::<Vec<_>>()
-            .join(" ");
-        eprintln!("error: --vessel-file {}: {one_line}", path.display());
+    read_hull_file(path).unwrap_or_else(|e| {
+        eprintln!("error: --vessel-file {}: {}", path.display(), one_line(&e));
         std::process::exit(2)
     })
 }

@@ -21,6 +21,7 @@ use std::sync::{Arc, Mutex, MutexGuard};
 
 use thiserror::Error;
 
+use adaptive_los_core::HullParams;
 use adaptive_los_logic::NodeLogic;
 use adaptive_los_params::{ParamError, ParamTable};
 use adaptive_los_ros::watchdog::DdsHealth;
@@ -120,19 +121,31 @@ pub enum HullFileError {
     Invalid(#[from] adaptive_los_offline::SimError),
 }
 
+/// The hull in a hull file (`msg_config/vessels/otter.yaml` is one).
+///
+/// # Errors
+/// The file cannot be read, or is not a valid hull.
+pub fn read_hull_file(path: impl AsRef<std::path::Path>) -> Result<HullParams, HullFileError> {
+    Ok(adaptive_los_offline::hull_from_yaml(
+        &std::fs::read_to_string(path)?,
+    )?)
+}
+
+/// An error's text on one line (a YAML error's may span several).
+pub fn one_line(e: &impl std::fmt::Display) -> String {
+    e.to_string()
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
 /// Runs a node binary's main and ends the process with its exit code: 0,
 /// or the error on one line of stderr and 2 (usage, configuration) or 1.
 pub fn exit_with(binary: &str, result: Result<(), NodeError>) -> ! {
     match result {
         Ok(()) => std::process::exit(0),
         Err(e) => {
-            // One line: a YAML error's text may span several.
-            let line = e
-                .to_string()
-                .split_whitespace()
-                .collect::<Vec<_>>()
-                .join(" ");
-            eprintln!("{binary}: {line}");
+            eprintln!("{binary}: {}", one_line(&e));
             std::process::exit(e.exit_code());
         }
     }

@@ -13,8 +13,8 @@ use futures::StreamExt;
 use super::cli::NodeHelp;
 use super::topics::{self, advertise, subscribe};
 use super::{
-    lock, node_of_life, prepare, published, runtime, DdsLife, HullFileError, LifeEnd, NodeError,
-    FRAME_ID, SIM_NODE_NAME, WATCHDOG_PERIOD,
+    lock, node_of_life, prepare, published, runtime, DdsLife, LifeEnd, NodeError, FRAME_ID,
+    SIM_NODE_NAME, WATCHDOG_PERIOD,
 };
 use adaptive_los_logic::frames::{quaternion_of_heading, WorldFrame};
 use adaptive_los_logic::rate_limit::{RateLimiter, Verdict};
@@ -59,14 +59,12 @@ fn load_vessel_file(path: &str) -> Result<Option<HullParams>, NodeError> {
     if path.is_empty() {
         return Ok(None);
     }
-    let load = || -> Result<HullParams, HullFileError> {
-        let text = std::fs::read_to_string(path)?;
-        Ok(adaptive_los_offline::hull_from_yaml(&text)?)
-    };
-    load().map(Some).map_err(|source| NodeError::VesselFile {
-        path: path.to_string(),
-        source,
-    })
+    super::read_hull_file(path)
+        .map(Some)
+        .map_err(|source| NodeError::VesselFile {
+            path: path.to_string(),
+            source,
+        })
 }
 
 async fn run_sim(
