@@ -90,39 +90,41 @@ impl<'a> LoopState<'a> {
         log_input(self.node, &mut self.limiter, wall_s, result, events);
     }
 
+    /// A position handed to the logic through `feed`, with its stamp and
+    /// the wall time its age is judged at.
+    fn step<M>(
+        &mut self,
+        msg: M,
+        stamp: Time,
+        feed: impl FnOnce(&mut GuidanceLogic, &M, f64) -> Result<AnyOutput, NoStep>,
+    ) -> Stepped {
+        let (now, judged_s) = (now_s(self.node), self.wall_s());
+        let result = feed(&mut lock(self.logic), &msg, now);
+        Stepped {
+            result,
+            stamp,
+            judged_s,
+        }
+    }
+
     pub(super) fn on_position(&mut self, msg: Received<PointStamped>) -> Option<Stepped> {
         let msg = self.received(Input::Position, msg)?;
         self.names.saw_world(&msg.header.frame_id);
-        let (now, judged_s) = (now_s(self.node), self.wall_s());
-        let result = convert::feed_position(&mut lock(self.logic), &msg, now);
-        Some(Stepped {
-            result,
-            stamp: msg.header.stamp,
-            judged_s,
-        })
+        let stamp = msg.header.stamp;
+        Some(self.step(msg, stamp, convert::feed_position))
     }
 
     pub(super) fn on_odometry(&mut self, msg: Received<Odometry>) -> Option<Stepped> {
         let msg = self.received(Input::Position, msg)?;
         self.names.saw_world(&msg.header.frame_id);
-        let (now, judged_s) = (now_s(self.node), self.wall_s());
-        let result = convert::feed_odometry(&mut lock(self.logic), &msg, now);
-        Some(Stepped {
-            result,
-            stamp: msg.header.stamp,
-            judged_s,
-        })
+        let stamp = msg.header.stamp;
+        Some(self.step(msg, stamp, convert::feed_odometry))
     }
 
     pub(super) fn on_fix(&mut self, msg: Received<NavSatFix>) -> Option<Stepped> {
         let msg = self.received(Input::Position, msg)?;
-        let (now, judged_s) = (now_s(self.node), self.wall_s());
-        let result = convert::feed_fix(&mut lock(self.logic), &msg, now);
-        Some(Stepped {
-            result,
-            stamp: msg.header.stamp,
-            judged_s,
-        })
+        let stamp = msg.header.stamp;
+        Some(self.step(msg, stamp, convert::feed_fix))
     }
 
     pub(super) fn on_heading(&mut self, msg: Received<Float64>) {
