@@ -390,20 +390,21 @@ fn simulate(args: &ScenarioArgs, law: Option<LawKind>, out: &std::path::Path) ->
     } else {
         format!("{}: paper-style figures (Figs. 2-7)", scenario.name)
     };
-    plot::write_figures(
+    let drawing = plot::write_figures(
         &out.join("figures.png"),
         &out.join("figures.svg"),
         &figures.finish(),
         &title,
         &plot::figure_notes(&scenario, &summary),
     )?;
+    warn_clipped(&out.join("figures.png"), &drawing);
     if let Some(h) = hull {
         let name = if scenario.name.is_empty() {
             "hull"
         } else {
             &scenario.name
         };
-        plot::write_hull_png(
+        let drawing = plot::write_hull_png(
             &out.join("hull.png"),
             &h.finish(),
             &format!(
@@ -411,6 +412,7 @@ fn simulate(args: &ScenarioArgs, law: Option<LawKind>, out: &std::path::Path) ->
                 scenario.law, scenario.current.speed_m_s, scenario.current.direction_deg
             ),
         )?;
+        warn_clipped(&out.join("hull.png"), &drawing);
     }
     let f = &summary.final_values;
     let current = match (f.current_speed_hat, f.current_direction_hat_deg) {
@@ -427,13 +429,21 @@ fn simulate(args: &ScenarioArgs, law: Option<LawKind>, out: &std::path::Path) ->
     Ok(())
 }
 
+/// A figure whose axes cut data says so (the tests keep every figure whole;
+/// this is for data they did not foresee).
+fn warn_clipped(path: &std::path::Path, drawing: &plot::Drawing) {
+    for c in &drawing.clipped {
+        eprintln!("warning: {}: {c}", path.display());
+    }
+}
+
 fn compare_laws(args: &ScenarioArgs, out: &std::path::Path) -> Result<()> {
     let scenario = args.build_with_node_surge_limits()?;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let runs = compare::compare(&scenario)?;
     let stats: Vec<_> = runs.iter().map(|r| r.stats).collect();
     write_comparison(&out.join("comparison.csv"), &stats)?;
-    plot::write_comparison_png(
+    let drawing = plot::write_comparison_png(
         &out.join("comparison.png"),
         &runs,
         &scenario,
@@ -442,6 +452,7 @@ fn compare_laws(args: &ScenarioArgs, out: &std::path::Path) -> Result<()> {
             scenario.name, scenario.current.speed_m_s, scenario.current.direction_deg
         ),
     )?;
+    warn_clipped(&out.join("comparison.png"), &drawing);
     print!("{}", markdown_table(&stats));
     println!("wrote {}", out.display());
     Ok(())
@@ -453,7 +464,7 @@ fn sideslip_ablation(args: &ScenarioArgs, out: &std::path::Path) -> Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let runs = sideslip::ablation(&scenario)?;
     write_sideslip(&out.join("sideslip.csv"), &runs)?;
-    plot::write_sideslip_png(
+    let drawing = plot::write_sideslip_png(
         &out.join("sideslip.png"),
         &runs,
         &scenario,
@@ -462,6 +473,7 @@ fn sideslip_ablation(args: &ScenarioArgs, out: &std::path::Path) -> Result<()> {
             scenario.name, scenario.current.speed_m_s, scenario.current.direction_deg
         ),
     )?;
+    warn_clipped(&out.join("sideslip.png"), &drawing);
     print!("{}", sideslip_markdown_table(&runs));
     println!("wrote {}", out.display());
     Ok(())
@@ -505,7 +517,8 @@ fn monte_carlo(
     let summary = montecarlo::summarize(&cfg, &results);
     write_mc_runs(&out.join("runs.csv"), &results)?;
     write_mc_summary(&out.join("summary.json"), &summary)?;
-    plot::write_map_png(&out.join("map.png"), &results, &summary)?;
+    let map = out.join("map.png");
+    warn_clipped(&map, &plot::write_map_png(&map, &results, &summary)?);
     let p = &summary.convergence_time_s;
     let fmt = |v: Option<f64>| v.map_or_else(|| "-".to_string(), |v| format!("{v:.1} s"));
     println!(

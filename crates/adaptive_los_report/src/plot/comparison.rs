@@ -6,6 +6,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
+use super::extent::{audited, Drawing};
 use super::style::*;
 use super::{draw_err, register_fonts, Drawn, OrMessage, PlotError, COMPARISON_SIZE, FONT};
 use adaptive_los_offline::Scenario;
@@ -41,14 +42,14 @@ fn draw_comparison<DB: DrawingBackend<ErrorType: 'static>>(
         let curves: Vec<Curve<'_>> = runs
             .iter()
             .map(|r| {
-                Curve::solid(
+                Curve::styled(
                     r.stats.law.name(),
                     if pick == 0 {
                         &r.trace.ye_m
                     } else {
                         &r.trace.xe_m
                     },
-                    law_color(r.stats.law),
+                    law_stroke(r.stats.law),
                 )
             })
             .collect();
@@ -70,16 +71,13 @@ fn draw_comparison<DB: DrawingBackend<ErrorType: 'static>>(
             let d = |p: &(f64, f64)| p.0.hypot(p.1);
             d(a).total_cmp(&d(b))
         });
-    chart
-        .draw_series(LineSeries::new(
-            path_points(waypoints_ne, far),
-            line_style(BLACK, 3),
-        ))
-        .msg()?
-        .label("path")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], line_style(BLACK, 3)));
+    draw_line(
+        &mut chart,
+        Some("path"),
+        path_points(waypoints_ne, far),
+        Stroke::solid(BLACK_, 3),
+    )?;
     for r in runs {
-        let color = law_color(r.stats.law);
         let pts: Vec<(f64, f64)> = r
             .trace
             .east_m
@@ -87,13 +85,12 @@ fn draw_comparison<DB: DrawingBackend<ErrorType: 'static>>(
             .zip(&r.trace.north_m)
             .map(|(e, n)| (*e, *n))
             .collect();
-        chart
-            .draw_series(LineSeries::new(pts, line_style(color, 2)))
-            .msg()?
-            .label(r.stats.law.name())
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 22, y)], line_style(color, 2))
-            });
+        draw_line(
+            &mut chart,
+            Some(r.stats.law.name()),
+            pts,
+            law_stroke(r.stats.law),
+        )?;
     }
     draw_legend(&mut chart, SeriesLabelPosition::LowerRight, 0.9, 16)?;
     Ok(())
@@ -109,12 +106,14 @@ pub fn write_comparison_png(
     runs: &[LawRun],
     scenario: &Scenario,
     title: &str,
-) -> Result<(), PlotError> {
+) -> Result<Drawing, PlotError> {
     if runs.is_empty() {
         return Err(PlotError::Empty("no law was run"));
     }
     register_fonts()?;
     let root = BitMapBackend::new(path, COMPARISON_SIZE).into_drawing_area();
-    draw_comparison(&root, runs, &scenario.waypoints_ned, title).map_err(draw_err(path))?;
-    root.present().msg().map_err(draw_err(path))
+    let (drawn, drawing) = audited(|| draw_comparison(&root, runs, &scenario.waypoints_ned, title));
+    drawn.map_err(draw_err(path))?;
+    root.present().msg().map_err(draw_err(path))?;
+    Ok(drawing)
 }

@@ -10,6 +10,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
+use super::extent::{audited, within, Drawing};
 use super::style::*;
 use super::{
     draw_err, register_fonts, Drawn, OrMessage, PlotError, FIGURE_POINTS, FIGURE_SIZE, FONT,
@@ -183,24 +184,21 @@ fn draw_trajectory<DB: DrawingBackend<ErrorType: 'static>>(
         .zip(d.particle_east.last())
         .map(|(n, e)| (*n, *e));
     let path = path_points(&d.waypoints_ne, last_particle);
-    chart
-        .draw_series(LineSeries::new(path, line_style(BLACK, 2)))
-        .msg()?
-        .label("path")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], line_style(BLACK, 2)));
+    draw_line(&mut chart, Some("path"), path, Stroke::solid(BLACK_, 2))?;
+    let waypoints = within(
+        &chart,
+        "waypoints",
+        d.waypoints_ne.iter().map(|w| (w[1], w[0])).collect(),
+    );
     chart
         .draw_series(
-            d.waypoints_ne
-                .iter()
-                .map(|w| Circle::new((w[1], w[0]), 4, BLACK.filled())),
+            waypoints
+                .into_iter()
+                .map(|p| Circle::new(p, 4, BLACK.filled())),
         )
         .msg()?;
     let vessel: Vec<(f64, f64)> = d.east.iter().zip(&d.north).map(|(e, n)| (*e, *n)).collect();
-    chart
-        .draw_series(LineSeries::new(vessel, line_style(BLUE_, 2)))
-        .msg()?
-        .label("vessel")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], line_style(BLUE_, 2)));
+    draw_line(&mut chart, Some("vessel"), vessel, Stroke::solid(BLUE_, 2))?;
     // Vessel and particle side by side every 25 s: how far the vessel trails.
     let t_end = d.t.last().copied().unwrap_or(0.0);
     let every_s = if t_end > 200.0 {
@@ -420,20 +418,23 @@ pub fn write_figures(
     data: &FigureData,
     title: &str,
     notes: &[String],
-) -> Result<(), PlotError> {
+) -> Result<Drawing, PlotError> {
     if data.t.is_empty() {
         return Err(PlotError::Empty("the run has no samples"));
     }
     register_fonts()?;
-    {
+    let drawing = {
         let root = BitMapBackend::new(png_path, FIGURE_SIZE).into_drawing_area();
-        draw_figure_page(&root, data, title, notes).map_err(draw_err(png_path))?;
+        let (drawn, drawing) = audited(|| draw_figure_page(&root, data, title, notes));
+        drawn.map_err(draw_err(png_path))?;
         root.present().msg().map_err(draw_err(png_path))?;
-    }
+        drawing
+    };
+    // The same page on the same axes: what it shows is what the PNG shows.
     let root = SVGBackend::new(svg_path, FIGURE_SIZE).into_drawing_area();
     draw_figure_page(&root, data, title, notes).map_err(draw_err(svg_path))?;
     root.present().msg().map_err(draw_err(svg_path))?;
-    Ok(())
+    Ok(drawing)
 }
 
 /// The text block beside the trajectory on the figure page: scenario, law,

@@ -9,6 +9,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
+use super::extent::{audited, Drawing};
 use super::style::*;
 use super::{draw_err, register_fonts, Drawn, OrMessage, PlotError, COMPARISON_SIZE, FONT};
 use adaptive_los_offline::{Sample, Scenario};
@@ -127,39 +128,30 @@ fn draw_tracks<DB: DrawingBackend<ErrorType: 'static>>(
     waypoints_ne: &[[f64; 2]],
     tracks: &[(&str, &[f64], &[f64], RGBColor)],
 ) -> Drawn {
-    // The route and a margin: the turns are what the figure is about, so
-    // the tracks are clipped to that rather than shown to their far end.
+    // The route and every track to its far end (with a margin): a track
+    // cut at the chart's edge would hide where the vessel went.
     let wp_e: Vec<f64> = waypoints_ne.iter().map(|w| w[1]).collect();
     let wp_n: Vec<f64> = waypoints_ne.iter().map(|w| w[0]).collect();
+    let mut es: Vec<&[f64]> = tracks.iter().map(|t| t.2).collect();
+    let mut ns: Vec<&[f64]> = tracks.iter().map(|t| t.1).collect();
+    es.push(&wp_e);
+    ns.push(&wp_n);
     let pad = |(lo, hi): (f64, f64)| (lo - ROUTE_MARGIN_M, hi + ROUTE_MARGIN_M);
-    let mut chart = ne_chart(
-        area,
-        title,
-        pad(range_of(&[&wp_e])),
-        pad(range_of(&[&wp_n])),
-    )?;
+    let mut chart = ne_chart(area, title, pad(range_of(&es)), pad(range_of(&ns)))?;
     let far = tracks
         .iter()
         .filter_map(|t| t.1.last().zip(t.2.last()))
         .map(|(n, e)| (*n, *e))
         .max_by(|a, b| a.0.hypot(a.1).total_cmp(&b.0.hypot(b.1)));
-    chart
-        .draw_series(LineSeries::new(
-            path_points(waypoints_ne, far),
-            line_style(BLACK, 3),
-        ))
-        .msg()?
-        .label("path")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], line_style(BLACK, 3)));
+    draw_line(
+        &mut chart,
+        Some("path"),
+        path_points(waypoints_ne, far),
+        Stroke::solid(BLACK_, 3),
+    )?;
     for &(label, north, east, color) in tracks {
         let pts: Vec<(f64, f64)> = east.iter().zip(north).map(|(e, n)| (*e, *n)).collect();
-        chart
-            .draw_series(LineSeries::new(pts, line_style(color, 2)))
-            .msg()?
-            .label(label)
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 22, y)], line_style(color, 2))
-            });
+        draw_line(&mut chart, Some(label), pts, Stroke::solid(color, 2))?;
     }
     draw_legend(&mut chart, SeriesLabelPosition::LowerRight, 0.9, 16)?;
     Ok(())
@@ -229,7 +221,7 @@ fn draw_hull<DB: DrawingBackend<ErrorType: 'static>>(
         "m/s",
         &d.t,
         &[
-            Curve::solid("Uc (true)", &d.uc, BLACK_RGB),
+            Curve::solid("Uc (true)", &d.uc, BLACK_),
             Curve::dashed("Uc est.", &d.uc_hat, ORANGE_),
         ],
     )?;
@@ -239,28 +231,28 @@ fn draw_hull<DB: DrawingBackend<ErrorType: 'static>>(
         "deg",
         &d.t,
         &[
-            Curve::solid("beta_c (true)", &d.beta_c_deg, BLACK_RGB),
+            Curve::solid("beta_c (true)", &d.beta_c_deg, BLACK_),
             Curve::dashed("beta_c est.", &d.beta_c_hat_deg, ORANGE_),
         ],
     )?;
     Ok(())
 }
 
-const BLACK_RGB: RGBColor = RGBColor(0, 0, 0);
-
 /// Writes `hull.png`: trajectory, surge, sway and sideslip, thrust and the
 /// current estimate of one run with a hull.
 ///
 /// # Errors
 /// Font registration, drawing or writing fails; or there is no sample.
-pub fn write_hull_png(path: &Path, data: &HullData, title: &str) -> Result<(), PlotError> {
+pub fn write_hull_png(path: &Path, data: &HullData, title: &str) -> Result<Drawing, PlotError> {
     if data.t.is_empty() {
         return Err(PlotError::Empty("no samples"));
     }
     register_fonts()?;
     let root = BitMapBackend::new(path, HULL_SIZE).into_drawing_area();
-    draw_hull(&root, data, title).map_err(draw_err(path))?;
-    root.present().msg().map_err(draw_err(path))
+    let (drawn, drawing) = audited(|| draw_hull(&root, data, title));
+    drawn.map_err(draw_err(path))?;
+    root.present().msg().map_err(draw_err(path))?;
+    Ok(drawing)
 }
 
 fn variant_color(v: Variant) -> RGBColor {
@@ -335,12 +327,14 @@ pub fn write_sideslip_png(
     runs: &[SideslipRun],
     scenario: &Scenario,
     title: &str,
-) -> Result<(), PlotError> {
+) -> Result<Drawing, PlotError> {
     if runs.is_empty() {
         return Err(PlotError::Empty("no run"));
     }
     register_fonts()?;
     let root = BitMapBackend::new(path, COMPARISON_SIZE).into_drawing_area();
-    draw_sideslip(&root, runs, &scenario.waypoints_ned, title).map_err(draw_err(path))?;
-    root.present().msg().map_err(draw_err(path))
+    let (drawn, drawing) = audited(|| draw_sideslip(&root, runs, &scenario.waypoints_ned, title));
+    drawn.map_err(draw_err(path))?;
+    root.present().msg().map_err(draw_err(path))?;
+    Ok(drawing)
 }

@@ -7,6 +7,7 @@ use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
+use super::extent::{audited, within, Drawing};
 use super::style::*;
 use super::{draw_err, register_fonts, Drawn, OrMessage, PlotError, FONT, MAP_SIZE};
 use adaptive_los_studies::montecarlo::{FailureCause, McRun, McSummary};
@@ -32,6 +33,19 @@ fn ramp(x: f64) -> RGBColor {
     let mix = |a: f64, b: f64| (a + (b - a) * f).round().clamp(0.0, 255.0) as u8;
     RGBColor(mix(c0.0, c1.0), mix(c0.1, c1.1), mix(c0.2, c1.2))
 }
+
+/// The limit |theta_y| = M_theta (the projection's bound).
+const BOUND_STROKE: Stroke = Stroke {
+    color: RED_,
+    width: 2,
+    dash: Some((10, 6)),
+};
+/// The limit |theta_y| = Ut - theta_x (alpha_y saturates).
+const SATURATION_STROKE: Stroke = Stroke {
+    color: BLACK_,
+    width: 2,
+    dash: Some((3, 5)),
+};
 
 fn draw_map<DB: DrawingBackend<ErrorType: 'static>>(
     root: &DrawingArea<DB, Shift>,
@@ -73,45 +87,33 @@ fn draw_map<DB: DrawingBackend<ErrorType: 'static>>(
         .draw()
         .msg()?;
     // Where the theory stops holding, for the default design constants.
+    // A point above the chart is a gap (NaN), so a curve that leaves the
+    // chart and comes back is not joined across.
+    let y_top = frac_max * 1.04;
+    let curve = |f: &dyn Fn(f64) -> f64| -> Vec<(f64, f64)> {
+        (-1800..=1800)
+            .map(|k| f64::from(k) / 10.0)
+            .map(|deg| {
+                let y = f(deg.to_radians());
+                (deg, if y > 0.0 && y <= y_top { y } else { f64::NAN })
+            })
+            .collect()
+    };
     let m_theta = summary.theta_y_bound_m_s;
-    let proj: Vec<(f64, f64)> = (-1800..=1800)
-        .map(|k| f64::from(k) / 10.0)
-        .map(|deg| (deg, m_theta / (deg.to_radians().sin().abs() * ut)))
-        .filter(|(_, y)| *y <= frac_max * 1.04)
-        .collect();
-    for run in finite_runs(
-        &proj.iter().map(|p| p.0).collect::<Vec<_>>(),
-        &proj.iter().map(|p| p.1).collect::<Vec<_>>(),
-    ) {
-        // Split where the curve leaves the chart on either side of 0 / 180 deg.
-        let mut seg: Vec<(f64, f64)> = Vec::new();
-        let mut segs = Vec::new();
-        for p in run {
-            if let Some(last) = seg.last() {
-                if (p.0 - last.0).abs() > 0.15 {
-                    segs.push(std::mem::take(&mut seg));
-                }
-            }
-            seg.push(p);
-        }
-        segs.push(seg);
-        for s in segs {
-            chart
-                .draw_series(DashedLineSeries::new(s, 10, 6, line_style(RED_, 2)))
-                .msg()?;
-        }
-    }
-    let sat: Vec<(f64, f64)> = (-1800..=1800)
-        .map(|k| f64::from(k) / 10.0)
-        .map(|deg| {
-            let r = deg.to_radians();
-            (deg, 1.0 / (r.sin().abs() + r.cos()))
+    let proj = curve(&|r| m_theta / (r.sin().abs() * ut));
+    draw_line(&mut chart, None, proj, BOUND_STROKE)?;
+    let sat = curve(&|r| 1.0 / (r.sin().abs() + r.cos()));
+    draw_line(&mut chart, None, sat, SATURATION_STROKE)?;
+    let at: Vec<(f64, f64)> = runs
+        .iter()
+        .map(|r| {
+            (
+                r.input.direction_rel_path_deg,
+                r.input.current_speed_m_s / ut,
+            )
         })
-        .filter(|(_, y)| *y > 0.0 && *y <= frac_max * 1.04)
         .collect();
-    chart
-        .draw_series(DashedLineSeries::new(sat, 3, 5, line_style(BLACK, 2)))
-        .msg()?;
+    within(&chart, "runs", at);
     for r in runs {
         let x = r.input.direction_rel_path_deg;
         let y = r.input.current_speed_m_s / ut;
@@ -174,11 +176,7 @@ fn draw_map<DB: DrawingBackend<ErrorType: 'static>>(
             .msg()?;
     }
     y += 40;
-    key.draw(&PathElement::new(
-        vec![(x0 - 6, y), (x0 + 18, y)],
-        line_style(RED_, 2),
-    ))
-    .msg()?;
+    key.draw(&legend_mark(BOUND_STROKE, (x0 - 6, y))).msg()?;
     for (i, line) in ["|θy| = Mθ", format!("(Mθ = {m_theta} m/s)").as_str()]
         .iter()
         .enumerate()
@@ -191,11 +189,8 @@ fn draw_map<DB: DrawingBackend<ErrorType: 'static>>(
         .msg()?;
     }
     y += 50;
-    key.draw(&PathElement::new(
-        vec![(x0 - 6, y), (x0 + 18, y)],
-        line_style(BLACK, 2),
-    ))
-    .msg()?;
+    key.draw(&legend_mark(SATURATION_STROKE, (x0 - 6, y)))
+        .msg()?;
     for (i, line) in ["|θy| = Ut - θx", "(αy saturates)"].iter().enumerate() {
         key.draw(&Text::new(
             line.to_string(),
@@ -248,7 +243,11 @@ fn draw_mark<DB: DrawingBackend<ErrorType: 'static>, CT: CoordTranslate>(
 ///
 /// # Errors
 /// Font registration, drawing or writing fails; or `runs` is empty.
-pub fn write_map_png(path: &Path, runs: &[McRun], summary: &McSummary) -> Result<(), PlotError> {
+pub fn write_map_png(
+    path: &Path,
+    runs: &[McRun],
+    summary: &McSummary,
+) -> Result<Drawing, PlotError> {
     if runs.is_empty() {
         return Err(PlotError::Empty("no Monte Carlo run"));
     }
@@ -260,8 +259,10 @@ pub fn write_map_png(path: &Path, runs: &[McRun], summary: &McSummary) -> Result
         summary.law,
         100.0 * summary.convergence_rate
     );
-    draw_map(&root, runs, summary, &title).map_err(draw_err(path))?;
-    root.present().msg().map_err(draw_err(path))
+    let (drawn, drawing) = audited(|| draw_map(&root, runs, summary, &title));
+    drawn.map_err(draw_err(path))?;
+    root.present().msg().map_err(draw_err(path))?;
+    Ok(drawing)
 }
 
 #[cfg(test)]

@@ -11,6 +11,7 @@
 //! `sans-serif` family and leave the glyphs to the viewer.
 
 mod comparison;
+mod extent;
 mod figures;
 mod hull;
 mod map;
@@ -23,6 +24,7 @@ use plotters::style::FontStyle;
 use thiserror::Error;
 
 pub use comparison::write_comparison_png;
+pub use extent::{Clipped, Drawing};
 pub use figures::{figure_notes, write_figures, FigureData, FigureRecorder};
 pub use hull::{write_hull_png, write_sideslip_png, HullData, HullRecorder, HULL_SIZE};
 pub use map::write_map_png;

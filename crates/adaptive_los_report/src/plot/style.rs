@@ -4,9 +4,11 @@
 use adaptive_los_core::LawKind;
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
+use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
+use super::extent::within;
 use super::{DrawFailure, Drawn, OrMessage, FONT};
 
 pub(super) const BLUE_: RGBColor = RGBColor(31, 119, 180);
@@ -15,6 +17,7 @@ pub(super) const GREEN_: RGBColor = RGBColor(44, 160, 44);
 pub(super) const RED_: RGBColor = RGBColor(214, 39, 40);
 pub(super) const PURPLE_: RGBColor = RGBColor(148, 103, 189);
 pub(super) const GREY_: RGBColor = RGBColor(110, 110, 110);
+pub(super) const BLACK_: RGBColor = RGBColor(0, 0, 0);
 
 /// Colour of each law in the comparison.
 pub(super) fn law_color(k: LawKind) -> RGBColor {
@@ -26,36 +29,119 @@ pub(super) fn law_color(k: LawKind) -> RGBColor {
     }
 }
 
+/// How a line is drawn: colour, width in pixels, and dashes (dash, gap in
+/// pixels) or none. Its legend mark is drawn the same way.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Stroke {
+    pub(super) color: RGBColor,
+    pub(super) width: u32,
+    pub(super) dash: Option<(u32, u32)>,
+}
+
+impl Stroke {
+    pub(super) const fn solid(color: RGBColor, width: u32) -> Self {
+        Self {
+            color,
+            width,
+            dash: None,
+        }
+    }
+
+    pub(super) const fn dashed(color: RGBColor, width: u32) -> Self {
+        Self {
+            color,
+            width,
+            dash: Some((9, 6)),
+        }
+    }
+}
+
+/// How each law's curves are drawn. ILOS and ALOS make the same xe (neither
+/// adapts the along-track speed) and nearly the same track, so ILOS is
+/// drawn wide underneath and ALOS dashed on top: both stay visible.
+pub(super) fn law_stroke(k: LawKind) -> Stroke {
+    match k {
+        LawKind::Ilos => Stroke::solid(law_color(k), 5),
+        LawKind::Alos => Stroke::dashed(law_color(k), 2),
+        LawKind::Adaptive | LawKind::Los => Stroke::solid(law_color(k), 2),
+    }
+}
+
 /// One curve of a panel.
 pub(super) struct Curve<'a> {
     pub(super) label: &'a str,
     pub(super) ys: &'a [f64],
-    pub(super) color: RGBColor,
-    pub(super) dashed: bool,
+    pub(super) stroke: Stroke,
 }
 
 impl<'a> Curve<'a> {
     pub(super) fn solid(label: &'a str, ys: &'a [f64], color: RGBColor) -> Self {
-        Self {
-            label,
-            ys,
-            color,
-            dashed: false,
-        }
+        Self::styled(label, ys, Stroke::solid(color, 2))
     }
 
     pub(super) fn dashed(label: &'a str, ys: &'a [f64], color: RGBColor) -> Self {
-        Self {
-            label,
-            ys,
-            color,
-            dashed: true,
-        }
+        Self::styled(label, ys, Stroke::dashed(color, 2))
+    }
+
+    pub(super) fn styled(label: &'a str, ys: &'a [f64], stroke: Stroke) -> Self {
+        Self { label, ys, stroke }
     }
 
     pub(super) fn drawable(&self) -> bool {
         self.ys.iter().any(|y| y.is_finite())
     }
+}
+
+/// Draws the polyline `pts` on `chart` with `stroke` (each finite run of
+/// points a line of its own), listed in the legend as `label` when given.
+/// The points pass through [`within`], so what the axes cut is reported.
+pub(super) fn draw_line<'a, DB: DrawingBackend<ErrorType: 'static> + 'a>(
+    chart: &mut Chart<'a, DB>,
+    label: Option<&str>,
+    pts: Vec<(f64, f64)>,
+    stroke: Stroke,
+) -> Drawn {
+    let pts = within(chart, label.unwrap_or("(unlabelled)"), pts);
+    let style = line_style(stroke.color, stroke.width);
+    let mut first = true;
+    for run in pts
+        .split(|(x, y)| !(x.is_finite() && y.is_finite()))
+        .filter(|r| !r.is_empty())
+    {
+        let anno = match stroke.dash {
+            Some((dash, gap)) => chart
+                .draw_series(DashedLineSeries::new(run.to_vec(), dash, gap, style))
+                .msg()?,
+            None => chart
+                .draw_series(LineSeries::new(run.to_vec(), style))
+                .msg()?,
+        };
+        if let (true, Some(label)) = (first, label) {
+            anno.label(label).legend(move |at| legend_mark(stroke, at));
+        }
+        first = false;
+    }
+    Ok(())
+}
+
+/// The legend's sample of a line drawn with `stroke`, at `(x, y)` pixels:
+/// dashed if the line is. (One element type for both: a solid sample is
+/// one dash longer than the sample.)
+pub(super) fn legend_mark(
+    stroke: Stroke,
+    (x, y): (i32, i32),
+) -> DashedPathElement<std::vec::IntoIter<(i32, i32)>, u32> {
+    const LEN: i32 = 24;
+    // Shorter dashes than the curve's, so the sample shows two of them.
+    let (dash, gap) = stroke.dash.map_or((2 * LEN as u32, 1), |(d, g)| {
+        ((d / 2).max(3), (g / 2).max(2))
+    });
+    DashedPathElement::new(
+        vec![(x, y), (x + LEN, y)],
+        dash,
+        gap,
+        line_style(stroke.color, stroke.width),
+    )
 }
 
 /// (min, max) of the finite values, padded so that a flat line still gets a
@@ -96,23 +182,6 @@ pub(super) fn line_style(color: RGBColor, width: u32) -> ShapeStyle {
         filled: false,
         stroke_width: width,
     }
-}
-
-/// Finite runs of (x, y) points; NaN breaks the line.
-pub(super) fn finite_runs<'a>(xs: &'a [f64], ys: &'a [f64]) -> Vec<Vec<(f64, f64)>> {
-    let mut runs = Vec::new();
-    let mut cur = Vec::new();
-    for (&x, &y) in xs.iter().zip(ys) {
-        if x.is_finite() && y.is_finite() {
-            cur.push((x, y));
-        } else if !cur.is_empty() {
-            runs.push(std::mem::take(&mut cur));
-        }
-    }
-    if !cur.is_empty() {
-        runs.push(cur);
-    }
-    runs
 }
 
 /// A chart on f64 axes, as every figure draws.
@@ -184,22 +253,8 @@ pub(super) fn time_panel<DB: DrawingBackend<ErrorType: 'static>>(
         .msg()?;
     draw_mesh(&mut chart, "t (s)", unit)?;
     for c in &shown {
-        let color = c.color;
-        let style = line_style(color, 2);
-        for (i, run) in finite_runs(t, c.ys).into_iter().enumerate() {
-            let anno = if c.dashed {
-                chart
-                    .draw_series(DashedLineSeries::new(run, 9, 6, style))
-                    .msg()?
-            } else {
-                chart.draw_series(LineSeries::new(run, style)).msg()?
-            };
-            if i == 0 {
-                anno.label(c.label).legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 22, y)], line_style(color, 2))
-                });
-            }
-        }
+        let pts = t.iter().copied().zip(c.ys.iter().copied()).collect();
+        draw_line(&mut chart, Some(c.label), pts, c.stroke)?;
     }
     if shown.is_empty() {
         let style = (FONT, 16).into_font().color(&GREY_);
