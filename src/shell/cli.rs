@@ -193,6 +193,11 @@ pub fn filter_spec(levels: &LogLevels) -> String {
     for (target, l) in &levels.middleware {
         spec.push_str(&format!(",{target}={l}"));
     }
+    // Span notices are never wanted, whatever RUST_LOG says, unless it
+    // names them itself.
+    if !spec.contains(log_targets::SPAN_NOTICES) {
+        spec.push_str(&format!(",{}=off", log_targets::SPAN_NOTICES));
+    }
     spec
 }
 
@@ -348,6 +353,24 @@ mod tests {
         assert_eq!(printed, vec![4999, 4999]);
         // Another site is not held back by the first.
         assert_eq!(f.admit(("other.rs", 1), 11.0), Some(0));
+    }
+
+    /// The zenoh feature makes `tracing` log every span: ros2-client's
+    /// `rosout_raw` span came out as an ERROR line per log line.
+    #[test]
+    fn span_notices_are_off_by_default_and_the_rest_is_not() {
+        let levels = LogLevels {
+            node: Some(LevelFilter::Debug),
+            middleware: Vec::new(),
+        };
+        let spec = filter_spec(&levels);
+        let logger = env_logger::Builder::new().parse_filters(&spec).build();
+        let at = |target: &str, level: Level| {
+            logger.enabled(&Metadata::builder().target(target).level(level).build())
+        };
+        assert!(!at("tracing::span", Level::Error), "{spec}");
+        assert!(at("rustdds::dds", Level::Error), "{spec}");
+        assert!(at("adaptive_los::shell", Level::Debug), "{spec}");
     }
 
     #[test]

@@ -10,6 +10,14 @@ pub const MIDDLEWARE: &[&str] = &["rustdds", "ros2_client", "zenoh"];
 /// when something is wrong.
 pub const MIDDLEWARE_DEFAULT: &str = "rustdds=error,ros2_client=warn,zenoh=warn";
 
+/// The target of the log records `tracing` makes of span lifecycles when
+/// its `log` feature is on. The `zenoh` feature turns it on (quinn asks for
+/// `tracing/log`), and ros2-client opens an ERROR-level span
+/// (`rosout_raw`) for every rosout line, so without this filter each of
+/// our log lines came with an `ERROR tracing::span rosout_raw;` line.
+/// A span's creation is no event: these records carry nothing.
+pub const SPAN_NOTICES: &str = "tracing::span";
+
 /// Upstream messages that are normal for this product and demoted to
 /// DEBUG: (target, text the message contains). Each is explained in the
 /// product's README ("A quiet console").
