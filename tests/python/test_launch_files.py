@@ -28,7 +28,7 @@ DOMAIN = 47
 if importlib.util.find_spec("launch_ros") is None:
     sys.path.insert(0, str(STUBS))
 import launch  # noqa: E402
-from launch.actions import DeclareLaunchArgument  # noqa: E402
+from launch.actions import DeclareLaunchArgument, OpaqueFunction  # noqa: E402
 from launch_ros.actions import Node  # noqa: E402
 
 REAL_LAUNCH = not hasattr(launch, "perform")
@@ -63,13 +63,17 @@ def resolve(description, overrides=None):
     and the nodes of a description."""
     ctx = launch.LaunchContext({"adaptive_los": str(REPO)})
     args = [e for e in description.entities if isinstance(e, DeclareLaunchArgument)]
-    nodes = [e for e in description.entities if isinstance(e, Node)]
     overrides = dict(overrides or {})
     unknown = set(overrides) - {a.name for a in args}
     assert not unknown, f"no such launch arguments: {unknown}"
     for a in args:
         value = overrides.get(a.name)
         ctx.launch_configurations[a.name] = value if value is not None else launch.perform(a.default_value, ctx)
+    # An OpaqueFunction's actions exist once the arguments are known.
+    entities = []
+    for e in description.entities:
+        entities += e.execute(ctx) if isinstance(e, OpaqueFunction) else [e]
+    nodes = [e for e in entities if isinstance(e, Node)]
     return ctx, args, nodes
 
 
@@ -165,3 +169,20 @@ def test_guidance_launch_remaps_and_waits_for_a_lifecycle_manager(session):
         assert session.get_parameters("/boat8/los_guidance", ["autostart"]) == {"autostart": False}
     finally:
         g.stop()
+
+
+def test_guidance_launch_sets_only_the_parameters_it_is_given():
+    """No params_file: the node's defaults (no mission); pose_input and
+    output_frame reach the node only when given, so a params file's own
+    values are not overridden by the launch file's defaults."""
+    ctx, _, (node,) = resolve(load(LAUNCH_DIR / "guidance.launch.py"))
+    files = [p for p in node.parameters if not isinstance(p, dict)]
+    (given,) = [p for p in node.parameters if isinstance(p, dict)]
+    assert files == [] and set(given) == {"use_sim_time", "autostart"}
+    ctx, _, (node,) = resolve(load(LAUNCH_DIR / "guidance.launch.py"),
+                              {"pose_input": "navsatfix", "fix_topic": "/gps/fix", "imu_topic": "/imu/data"})
+    (given,) = [p for p in node.parameters if isinstance(p, dict)]
+    assert set(given) == {"use_sim_time", "autostart", "pose_input"}
+    assert launch.perform(given["pose_input"], ctx) == "navsatfix"
+    remaps = {launch.perform(a, ctx): launch.perform(b, ctx) for a, b in node.remappings}
+    assert remaps["nav/fix"] == "/gps/fix" and remaps["nav/imu"] == "/imu/data"

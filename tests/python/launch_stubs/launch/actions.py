@@ -9,3 +9,19 @@ class DeclareLaunchArgument:
         self.default_value = default_value
         self.description = description
         self.choices = choices
+
+
+class OpaqueFunction:
+    """Runs `function(context, *args, **kwargs)` when the description is
+    launched; it returns the actions to add (here: performed by the test's
+    resolver once the launch arguments are known)."""
+
+    def __init__(self, *, function, args=None, kwargs=None, **unused):
+        if unused:
+            raise TypeError(f"OpaqueFunction() got unexpected keyword arguments {sorted(unused)}")
+        self.function = function
+        self.args = list(args or [])
+        self.kwargs = dict(kwargs or {})
+
+    def execute(self, context):
+        return list(self.function(context, *self.args, **self.kwargs) or [])
