@@ -1,7 +1,12 @@
 #!/usr/bin/env bash
-# The project's single test command:
+# The project's test command (tier 1, about 20 minutes on a clean 2-core
+# machine):
 #
-#   ./tests/run_all.sh
+#   ./tests/run_all.sh            tier 1
+#   ./tests/run_all.sh --tier 2   the second tier alone (after tier 1: it
+#                                 uses tier 1's build)
+#   ./tests/run_all.sh --all      both, one after the other (what CI runs
+#                                 when its time allows; .ci/run)
 #
 # 1. Outside any network namespace (needs crates.io / PyPI): fetch crates,
 #    create the Python venvs .venv/jazzy, .venv/kilted (rclpy) and
@@ -11,13 +16,21 @@
 #    `unshare --net`; otherwise `unshare --user --map-root-user --net`.
 #    If PRIVATE_NET_INSIDE=1 is already set, it checks that only `lo`
 #    exists and does not nest.
-# 3. Inside: cargo test (all targets, then doc tests), the unit tests of the
-#    patched RustDDS (crates/rustdds: upstream's and those of the patches),
-#    the ROS package check (tests/colcon_package.sh: colcon build in a
-#    temporary workspace, ament index checks), cargo build --release
-#    --features zenoh,security of binaries and examples (the rclpy tests
-#    run these; the Zenoh and SROS2 tests need the features), the ROS
-#    plumbing's unit tests with them, and the rclpy tests once per venv.
+# 3. Inside, tier 1: one release build with the security feature serves
+#    everything: cargo test of the whole workspace (all targets, then doc
+#    tests), then the rclpy tests on those binaries: Kilted's whole suite
+#    but Zenoh's, and Jazzy's wire check (smoke, parameters, closed loop).
+#    Release, because the rclpy tests run the nodes at 10-100x real time
+#    (SROS2 among them): on a debug build they miss steps.
+#    Tier 2: Jazzy's remaining suite (the 3-minute participant churn among
+#    it); the zenoh,security build (about 8 minutes more) with the ROS
+#    crate's feature unit tests and the Zenoh rclpy tests of both
+#    distributions; the unit tests of the patched RustDDS (crates/rustdds:
+#    upstream's 700 and those of the patches); the ROS package check
+#    (tests/colcon_package.sh: colcon build, release, no features, as a
+#    ROS user builds it); the soak (tests/soak.sh's test: an hour of
+#    simulated time over DDS with faults); and the unit tests of the
+#    product and the ROS crate in that default build.
 #
 # Ends with a summary line "run_all: N passed, N failed, N skipped" and exits
 # non-zero if anything failed.
@@ -25,19 +38,28 @@
 # Disk: it prints the free space before each step, and removes the patched
 # RustDDS's own build (target/rustdds) once its tests have run, since
 # nothing later needs it; with RUN_ALL_PRUNE=1 (CI sets it) also the debug
-# build (target/debug) once the debug tests have run.
+# build (target/debug) once nothing later in the run needs it.
 # Incremental compilation is off (CARGO_INCREMENTAL=0 unless set): it only
 # helps the next edit, and adds about half again to what the debug build
 # writes (3.1 GB on 5.8 GB here, before line tables).
 #
 # Environment knobs: PYTHON (interpreter for new venvs, default python3),
-# ROS_DOMAIN_ID (default 0), RUN_ALL_DISTROS (default "jazzy kilted").
+# ROS_DOMAIN_ID (default 0), RUN_ALL_DISTROS (default "jazzy kilted": the
+# rclpy suites to run; " " runs none).
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 SELF="$ROOT/tests/run_all.sh"
 DISTROS="${RUN_ALL_DISTROS:-jazzy kilted}"
 cd "$ROOT"
+
+case "${1:-}" in
+  "") TIERS="1" ;;
+  --tier) case "${2:-}" in 1 | 2) TIERS="$2" ;; *) echo "usage: $0 [--tier 1|2 | --all]" >&2; exit 2 ;; esac ;;
+  --all) TIERS="1 2" ;;
+  *) echo "usage: $0 [--tier 1|2 | --all]" >&2; exit 2 ;;
+esac
+tier() { [[ " $TIERS " == *" $1 "* ]]; }
 
 log() { printf '[run_all] %s\n' "$*" >&2; }
 source "$ROOT/tests/private_net.sh"
@@ -79,7 +101,9 @@ if [[ "${PRIVATE_NET_INSIDE:-}" != 1 ]]; then
   done
 
   # colcon, colcon-ros-cargo and cargo-ament-build for the ROS package check.
-  "$ROOT/tests/colcon_package.sh" --install-tools || log "could not create .venv/colcon (the package check will fail)"
+  if tier 2; then
+    "$ROOT/tests/colcon_package.sh" --install-tools || log "could not create .venv/colcon (the package check will fail)"
+  fi
 
   log "entering a private network namespace"
 fi
@@ -91,7 +115,12 @@ export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-0}"
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 export RMW_IMPLEMENTATION=rmw_fastrtps_cpp
 unset ROS_LOCALHOST_ONLY _ROS_WHEELS_BOOTSTRAP_COMPLETE
-export ROS_ECHO_BIN="$ROOT/target/release/examples/ros_echo"
+# The one build of tier 1: release with SROS2 (the security tests need
+# it); the rclpy tests run its binaries. Tier 2 adds Zenoh.
+FEATURES=(--release --features adaptive_los/security)
+ZENOH_FEATURES=(--release --features adaptive_los/zenoh,adaptive_los/security)
+export ADAPTIVE_LOS_BIN_DIR="$ROOT/target/release"
+export ROS_ECHO_BIN="$ADAPTIVE_LOS_BIN_DIR/examples/ros_echo"
 
 LOGDIR="$ROOT/target/run_all"
 mkdir -p "$LOGDIR"
@@ -144,37 +173,65 @@ run_step() {
   return 0
 }
 
-run_step cargo-test cargo cargo test --workspace --all-targets --no-fail-fast
-run_step cargo-doctest cargo cargo test --workspace --doc
-if [[ "${RUN_ALL_PRUNE:-0}" == 1 ]]; then
-  log "RUN_ALL_PRUNE=1: removing target/debug (the rest of the run builds in release)"
-  rm -rf "$ROOT/target/debug"
-fi
-# Its own workspace ignores this one's profiles: line tables only here too.
-run_step rustdds-patched cargo env CARGO_PROFILE_DEV_DEBUG=line-tables-only \
-  cargo test --locked --manifest-path crates/rustdds/Cargo.toml --lib --target-dir "$ROOT/target/rustdds"
-rm -rf "$ROOT/target/rustdds"
-# Before the feature build: colcon builds the package as a ROS user would,
-# without features, into this checkout's target/ (whose dependencies it
-# reuses), so its binaries would otherwise replace the feature build's.
-run_step colcon-package pytest "$ROOT/tests/colcon_package.sh"
-run_step cargo-build-release none cargo build --release --features zenoh,security --bins --examples
-# The unit tests of the ROS plumbing crate with both features (Zenoh
-# session config, router check; security decisions), in release and beside
-# the product (the same feature resolution) so they reuse the build above.
-run_step cargo-test-features cargo cargo test --release -p adaptive_los -p adaptive_los_ros \
-  --features adaptive_los/zenoh,adaptive_los/security --lib
-
-for d in $DISTROS; do
+# pytest_suite DISTRO NAME ARGS...: one rclpy suite of DISTRO's venv.
+pytest_suite() {
+  local d=$1 name=$2
+  shift 2
   if venv_ok "$d"; then
-    run_step "pytest-$d" pytest env ROS_DISTRO="$d" "$ROOT/.venv/$d/bin/python" -m pytest -q \
-      -p no:cacheprovider -W ignore::DeprecationWarning "$ROOT/tests/python"
+    run_step "$name" pytest env ROS_DISTRO="$d" "$ROOT/.venv/$d/bin/python" -m pytest -q \
+      -p no:cacheprovider -W ignore::DeprecationWarning "$@"
   else
-    log "=== pytest-$d: .venv/$d missing (create it by running ./tests/run_all.sh outside a namespace, with PyPI reachable)"
+    log "=== $name: .venv/$d missing (create it by running ./tests/run_all.sh outside a namespace, with PyPI reachable)"
     failed=$((failed + 1))
-    steps+=("$(printf '%-20s %-4s' "pytest-$d" FAIL) (no venv)")
+    steps+=("$(printf '%-20s %-4s' "$name" FAIL) (no venv)")
   fi
-done
+}
+has_distro() { [[ " $DISTROS " == *" $1 "* ]]; }
+PY="$ROOT/tests/python"
+# Jazzy's wire check in tier 1: Fast DDS 2.14's types, QoS, parameter
+# services and a closed loop; the rest of its suite is tier 2.
+JAZZY_TIER1=("$PY/test_smoke.py" "$PY/test_nodes_parameters.py" "$PY/test_nodes_closed_loop.py")
+
+ZENOH_TESTS="$PY/test_zenoh.py"
+
+if tier 1; then
+  run_step cargo-test cargo cargo test --workspace --all-targets "${FEATURES[@]}" --no-fail-fast
+  run_step cargo-doctest cargo cargo test --workspace --doc "${FEATURES[@]}"
+  if has_distro kilted; then pytest_suite kilted pytest-kilted --ignore "$ZENOH_TESTS" "$PY"; fi
+  if has_distro jazzy; then pytest_suite jazzy pytest-jazzy-wire "${JAZZY_TIER1[@]}"; fi
+fi
+
+if tier 2; then
+  if [[ ! -x "$ADAPTIVE_LOS_BIN_DIR/guidance_node" ]]; then
+    log "tier 2 starts on tier 1's build: building it"
+    run_step cargo-build none cargo build --workspace --bins --examples "${FEATURES[@]}"
+  fi
+  if has_distro jazzy; then
+    skip=(--ignore "$ZENOH_TESTS")
+    for f in "${JAZZY_TIER1[@]}"; do skip+=(--ignore "$f"); done
+    pytest_suite jazzy pytest-jazzy-rest "${skip[@]}" "$PY"
+  fi
+  # Zenoh: the feature build replaces tier 1's binaries (a superset).
+  run_step cargo-build-zenoh none cargo build --workspace --bins --examples "${ZENOH_FEATURES[@]}"
+  run_step cargo-test-zenoh cargo cargo test -p adaptive_los -p adaptive_los_ros --lib "${ZENOH_FEATURES[@]}"
+  for d in kilted jazzy; do
+    if has_distro "$d"; then pytest_suite "$d" "pytest-$d-zenoh" "$ZENOH_TESTS"; fi
+  done
+  if [[ "${RUN_ALL_PRUNE:-0}" == 1 && -d "$ROOT/target/debug" ]]; then
+    log "RUN_ALL_PRUNE=1: removing target/debug"
+    rm -rf "$ROOT/target/debug"
+  fi
+  # Its own workspace ignores this one's profiles: line tables only here too.
+  run_step rustdds-patched cargo env CARGO_PROFILE_DEV_DEBUG=line-tables-only \
+    cargo test --locked --manifest-path crates/rustdds/Cargo.toml --lib --target-dir "$ROOT/target/rustdds"
+  rm -rf "$ROOT/target/rustdds"
+  # colcon builds the package as a ROS user would (release, no features)
+  # into this checkout's target/; the soak and the plain unit tests below
+  # reuse that build.
+  run_step colcon-package pytest "$ROOT/tests/colcon_package.sh"
+  run_step soak cargo cargo test --release --test soak -- --ignored --nocapture
+  run_step cargo-test-plain cargo cargo test --release -p adaptive_los -p adaptive_los_ros --lib --bins
+fi
 
 echo
 printf '%s\n' "${steps[@]}"

@@ -4,8 +4,10 @@ These tests speak DDS, so they only run inside a private network namespace
 (``./tests/run_all.sh`` creates one and sets ``PRIVATE_NET_INSIDE=1``).
 
 Environment:
+  ADAPTIVE_LOS_BIN_DIR  where the binaries are (default target/release;
+                 tests/run_all.sh points it at the one build it makes)
   ROS_ECHO_BIN   path of the Rust example node (default:
-                 target/release/examples/ros_echo in the repository)
+                 $ADAPTIVE_LOS_BIN_DIR/examples/ros_echo)
 """
 
 import os
@@ -19,7 +21,8 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parents[2]
-DEFAULT_ECHO_BIN = REPO / "target" / "release" / "examples" / "ros_echo"
+BIN_DIR = Path(os.environ.get("ADAPTIVE_LOS_BIN_DIR", REPO / "target" / "release"))
+DEFAULT_ECHO_BIN = BIN_DIR / "examples" / "ros_echo"
 
 
 def pytest_collection_modifyitems(config, items):

@@ -7,8 +7,9 @@ process were slow to die, and the session-wide ``rclpy_node`` of the smoke
 tests (default domain) sees none of this traffic.
 
 Environment:
-  GUIDANCE_NODE_BIN   default target/release/guidance_node
-  VESSEL_SIM_NODE_BIN default target/release/vessel_sim_node
+  GUIDANCE_NODE_BIN   default $ADAPTIVE_LOS_BIN_DIR/guidance_node
+  VESSEL_SIM_NODE_BIN default $ADAPTIVE_LOS_BIN_DIR/vessel_sim_node
+  (ADAPTIVE_LOS_BIN_DIR: default target/release; see conftest.py)
 """
 
 import math
@@ -19,7 +20,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import REPO, RustNode
+from conftest import BIN_DIR, REPO, RustNode
 
 GUIDANCE_NODE = "/vessel/los_guidance"
 SIM_NODE = "/vessel/vessel_sim"
@@ -68,7 +69,7 @@ def cross_track(north, east):
 
 
 def _bin(env, name):
-    path = Path(os.environ.get(env, REPO / "target" / "release" / name))
+    path = Path(os.environ.get(env, BIN_DIR / name))
     if not path.exists():
         pytest.fail(f"{path} not built: run `cargo build --release --bins` (tests/run_all.sh does)")
     return str(path)

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import REPO, RustNode
+from conftest import BIN_DIR, REPO, RustNode
 
 DOMAIN = 51
 UP_PATTERN = r"\s(/\S*) up: "
@@ -24,7 +24,7 @@ GAMMA_P = math.atan2(200.0, 60.0)
 
 
 def guidance_bin():
-    path = Path(os.environ.get("GUIDANCE_NODE_BIN", REPO / "target" / "release" / "guidance_node"))
+    path = Path(os.environ.get("GUIDANCE_NODE_BIN", BIN_DIR / "guidance_node"))
     if not path.exists():
         pytest.fail(f"{path} not built: run `cargo build --release --bins` (tests/run_all.sh does)")
     return str(path)
