@@ -109,7 +109,7 @@ async fn run() -> Result<(), String> {
             // Only the first sample of each matters, but every one is read:
             // on Zenoh an unread subscription blocks its whole session once
             // 256 samples wait (ros2-client 0.12.1 uses Zenoh's bounded
-            // FIFO handler, not the QoS depth; README, "Zenoh").
+            // FIFO handler, not the QoS depth; docs/ZENOH.md).
             streams.push(Box::pin(s.async_stream().map(move |_| (Some(i), None))));
         }
         let mut all = futures::stream::select_all(streams);

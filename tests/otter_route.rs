@@ -108,7 +108,7 @@ fn a_bad_vessel_file_is_one_line_and_exit_2() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// The 45 deg zigzag of the README's sideslip study, N,E metres.
+/// The 45 deg zigzag of the sideslip study in docs/STUDIES.md, N,E metres.
 const ZIGZAG_45: [[f64; 2]; 6] = [
     [0.0, 0.0],
     [60.0, 0.0],
@@ -122,7 +122,7 @@ const ZIGZAG_45: [[f64; 2]; 6] = [
 /// every turn (|vr| near 0.5 m/s, |beta_r| above 12 deg). In 45 deg turns,
 /// which the hull can follow, dropping beta_r costs cross-track error; in
 /// the Otter route's 90 deg turns the hull's yaw-rate limit dominates and
-/// the two are within a few per cent (the README's table).
+/// the two are within a few per cent (the table in docs/STUDIES.md).
 #[test]
 fn dropping_beta_r_from_eq_15_costs_cross_track_error_in_turns() {
     use adaptive_los_report::tables::sideslip_markdown_table as markdown_table;

@@ -27,7 +27,7 @@ import time
 
 import pytest
 
-from conftest import REPO, RustNode
+from conftest import BIN_DIR, REPO, RustNode
 from node_harness import (
     GUIDANCE_PARAMS,
     CURRENT_DIRECTION_DEG,
@@ -49,7 +49,7 @@ PATH_DOMAIN = 75  # test_a_planner_path_over_sros2, away from the module's loop
 T_END_S = 250.0
 WINDOW_S = 20.0
 KEYSTORE_SCRIPT = REPO / "launch_scripts" / "sros2_keystore.py"
-PROBE_BIN = REPO / "target" / "release" / "examples" / "sros2_probe"
+PROBE_BIN = BIN_DIR / "examples" / "sros2_probe"
 FALSE_NORTH = 1000.0  # the intruders' positions: 1 km off
 
 
@@ -248,11 +248,11 @@ def test_monitor_enclave_may_read_but_not_publish_positions(secure_loop):
 
 def test_path_status_reaches_no_secure_monitor(secure_loop):
     """The monitor, allowed to read guidance/path_status, gets none (the
-    node publishes one at start, latched): README, "SROS2". Pinned."""
+    node publishes one at start, latched): docs/SROS2.md. Pinned."""
     m = secure_loop["monitor"]
     assert "READER guidance/path_status refused" not in m.output()
     assert not [line for line in m.lines if line.startswith("path_status ")], \
-        "path_status over SROS2 works now: update the README and tests"
+        "path_status over SROS2 works now: update docs/SROS2.md and tests"
 
 
 @pytest.mark.parametrize("durability", ["volatile", "latched"])
@@ -262,7 +262,7 @@ def test_a_planner_path_over_sros2(keystores, durability):
     latched (both of its path readers, in one participant: keyed by
     crates/rustdds's shared-remote-endpoint-handle patch); the node takes
     it. No guidance/path_status reaches a secure reader, the planner's or
-    the monitor's (README, "SROS2"); on plain DDS the same probe gets every
+    the monitor's (docs/SROS2.md); on plain DDS the same probe gets every
     status. Pinned so that a fix shows up here."""
     ks, _ = keystores
     guidance = start_secure(guidance_bin(), ks, GUIDANCE_NODE, domain=PATH_DOMAIN)
@@ -284,7 +284,7 @@ def test_a_planner_path_over_sros2(keystores, durability):
     assert sent and sent[0] == f"PATH sent 321.5 {1 if durability == 'volatile' else 2}", p_out
     assert taken in g_out, g_out[-3000:]
     statuses = [line for line in planner.lines if line.startswith("PATH_STATUS")]
-    assert not statuses, "path_status over SROS2 works now: update the README and test\n" + p_out
+    assert not statuses, "path_status over SROS2 works now: update docs/SROS2.md and test\n" + p_out
 
 
 def test_enforce_refuses_a_missing_enclave(keystores):

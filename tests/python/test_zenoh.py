@@ -171,7 +171,7 @@ def test_only_std_msgs_scalars_and_rcl_interfaces_carry_their_real_type_hash(clo
     put the all-zero placeholder in their keys and tokens, so a C++
     rmw_zenoh reader (which asks for the real hash) does not receive them,
     and a C++ client's request does not reach such a server. Our readers
-    take any hash. This pins the upstream gap (README, "Zenoh") entity by
+    take any hash. This pins the upstream gap (docs/ZENOH.md) entity by
     entity, from the guidance node's liveliness tokens."""
     real, placeholder = set(), set()
     for k in liveliness_keys(client, DOMAIN):

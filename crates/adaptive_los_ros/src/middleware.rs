@@ -128,7 +128,7 @@ pub enum ZenohError {
     #[error("Zenoh: {0}")]
     Session(String),
     /// No router answered within `ZENOH_ROUTER_CHECK_ATTEMPTS`.
-    #[error("no Zenoh router after {attempts} checks 100 ms apart (ZENOH_ROUTER_CHECK_ATTEMPTS): start one (README, \"Zenoh\"), or point ZENOH_CONFIG_OVERRIDE at yours")]
+    #[error("no Zenoh router after {attempts} checks 100 ms apart (ZENOH_ROUTER_CHECK_ATTEMPTS): start one (docs/ZENOH.md), or point ZENOH_CONFIG_OVERRIDE at yours")]
     NoRouter {
         /// Checks made.
         attempts: u64,

@@ -204,7 +204,7 @@ impl RouterWait {
         }
         if self.start.elapsed() >= self.next_warning {
             log::warn!(
-                "no Zenoh router yet after {:.0} s (start one: see the README, \"Zenoh\"; ZENOH_ROUTER_CHECK_ATTEMPTS bounds the wait)",
+                "no Zenoh router yet after {:.0} s (start one: see docs/ZENOH.md; ZENOH_ROUTER_CHECK_ATTEMPTS bounds the wait)",
                 self.start.elapsed().as_secs_f64()
             );
             self.next_warning *= 4;
