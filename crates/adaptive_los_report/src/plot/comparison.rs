@@ -55,45 +55,18 @@ fn draw_comparison<DB: DrawingBackend<ErrorType: 'static>>(
             .collect();
         time_panel(area, name, unit, t, &curves)?;
     }
-    let wp_e: Vec<f64> = waypoints_ne.iter().map(|w| w[1]).collect();
-    let wp_n: Vec<f64> = waypoints_ne.iter().map(|w| w[0]).collect();
-    let mut es: Vec<&[f64]> = runs.iter().map(|r| r.trace.east_m.as_slice()).collect();
-    let mut ns: Vec<&[f64]> = runs.iter().map(|r| r.trace.north_m.as_slice()).collect();
-    es.push(&wp_e);
-    ns.push(&wp_n);
-    let mut chart = ne_chart(&right, "Trajectories", range_of(&es), range_of(&ns))?;
-    // The path extended as far as the farthest vessel got.
-    let far = runs
+    let tracks: Vec<(&str, &[f64], &[f64], Stroke)> = runs
         .iter()
-        .filter_map(|r| r.trace.north_m.last().zip(r.trace.east_m.last()))
-        .map(|(n, e)| (*n, *e))
-        .max_by(|a, b| {
-            let d = |p: &(f64, f64)| p.0.hypot(p.1);
-            d(a).total_cmp(&d(b))
-        });
-    draw_line(
-        &mut chart,
-        Some("path"),
-        path_points(waypoints_ne, far),
-        Stroke::solid(BLACK_, 3),
-    )?;
-    for r in runs {
-        let pts: Vec<(f64, f64)> = r
-            .trace
-            .east_m
-            .iter()
-            .zip(&r.trace.north_m)
-            .map(|(e, n)| (*e, *n))
-            .collect();
-        draw_line(
-            &mut chart,
-            Some(r.stats.law.name()),
-            pts,
-            law_stroke(r.stats.law),
-        )?;
-    }
-    draw_legend(&mut chart, SeriesLabelPosition::LowerRight, 0.9, 16)?;
-    Ok(())
+        .map(|r| {
+            (
+                r.stats.law.name(),
+                r.trace.north_m.as_slice(),
+                r.trace.east_m.as_slice(),
+                law_stroke(r.stats.law),
+            )
+        })
+        .collect();
+    draw_tracks(&right, "Trajectories", waypoints_ne, &tracks)
 }
 
 /// Writes `comparison.png`: ye and xe of every law over time, and their

@@ -8,9 +8,8 @@
 use std::cell::RefCell;
 use std::fmt;
 
-use plotters::prelude::DrawingBackend;
-
-use super::style::Chart;
+use plotters::coord::types::RangedCoordf64;
+use plotters::prelude::{Cartesian2d, ChartContext, DrawingBackend};
 
 /// A series with points outside its panel's axes.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -64,7 +63,7 @@ pub(super) fn audited<T>(draw: impl FnOnce() -> T) -> (T, Drawing) {
 /// Passes `pts` through, noting how many lie outside `chart`'s axes.
 /// Non-finite points are gaps, not data, and are not counted.
 pub(super) fn within<'a, DB: DrawingBackend + 'a>(
-    chart: &Chart<'a, DB>,
+    chart: &ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
     series: &str,
     pts: Vec<(f64, f64)>,
 ) -> Vec<(f64, f64)> {

@@ -18,13 +18,38 @@ use super::{
 use adaptive_los_offline::{absolute_sideslip_rad, Sample, Scenario, Summary};
 use adaptive_los_studies::compare::Thinning;
 
+/// Where the data of a figure page came from, which is what a panel with
+/// nothing to draw says of it.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum DataSource {
+    /// An offline run: what is not there is not computed by its law.
+    #[default]
+    Simulation,
+    /// A recording of the nodes' topics: what is not there (the observer's
+    /// internals, a topic not recorded) is not in the recording.
+    Recording,
+}
+
+impl DataSource {
+    /// The note across an empty panel.
+    pub fn empty_panel_note(self) -> &'static str {
+        match self {
+            DataSource::Simulation => NOT_COMPUTED,
+            DataSource::Recording => "not in the recording",
+        }
+    }
+}
+
 /// The time histories of one run that the figure page shows, thinned to at
 /// most [`FIGURE_POINTS`] points. Values that do not apply to the law (an
-/// estimate it does not make) are NaN and are not drawn.
+/// estimate it does not make) or that a recording does not carry are NaN
+/// and are not drawn.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct FigureData {
     /// The law that ran.
     pub law: LawKind,
+    /// A simulation or a recording (what an empty panel says).
+    pub source: DataSource,
     /// Waypoints (North, East), m.
     pub waypoints_ne: Vec<[f64; 2]>,
     /// Time, s.
@@ -208,8 +233,19 @@ fn draw_trajectory<DB: DrawingBackend<ErrorType: 'static>>(
     };
     let mut next = 0.0;
     let mut marks = Vec::new();
+    // Only where both are known (a recording may lack the particle).
+    let known = |i: usize| {
+        [
+            d.east[i],
+            d.north[i],
+            d.particle_east[i],
+            d.particle_north[i],
+        ]
+        .iter()
+        .all(|v| v.is_finite())
+    };
     for (i, &t) in d.t.iter().enumerate() {
-        if t + 1e-9 >= next {
+        if t + 1e-9 >= next && known(i) {
             marks.push(i);
             next += every_s;
         }
@@ -403,7 +439,7 @@ fn draw_figure_page<DB: DrawingBackend<ErrorType: 'static>>(
         ),
     ];
     for (cell, (title, unit, curves)) in cells.iter().zip(panels.iter()) {
-        time_panel(cell, title, unit, t, curves)?;
+        time_panel_noting(cell, title, unit, t, curves, d.source.empty_panel_note())?;
     }
     Ok(())
 }

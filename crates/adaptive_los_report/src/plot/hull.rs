@@ -121,45 +121,6 @@ fn draw_title<DB: DrawingBackend<ErrorType: 'static>>(
     .msg()
 }
 
-/// The path and one or more vessel tracks on a North-East chart.
-fn draw_tracks<DB: DrawingBackend<ErrorType: 'static>>(
-    area: &DrawingArea<DB, Shift>,
-    title: &str,
-    waypoints_ne: &[[f64; 2]],
-    tracks: &[(&str, &[f64], &[f64], RGBColor)],
-) -> Drawn {
-    // The route and every track to its far end (with a margin): a track
-    // cut at the chart's edge would hide where the vessel went.
-    let wp_e: Vec<f64> = waypoints_ne.iter().map(|w| w[1]).collect();
-    let wp_n: Vec<f64> = waypoints_ne.iter().map(|w| w[0]).collect();
-    let mut es: Vec<&[f64]> = tracks.iter().map(|t| t.2).collect();
-    let mut ns: Vec<&[f64]> = tracks.iter().map(|t| t.1).collect();
-    es.push(&wp_e);
-    ns.push(&wp_n);
-    let pad = |(lo, hi): (f64, f64)| (lo - ROUTE_MARGIN_M, hi + ROUTE_MARGIN_M);
-    let mut chart = ne_chart(area, title, pad(range_of(&es)), pad(range_of(&ns)))?;
-    let far = tracks
-        .iter()
-        .filter_map(|t| t.1.last().zip(t.2.last()))
-        .map(|(n, e)| (*n, *e))
-        .max_by(|a, b| a.0.hypot(a.1).total_cmp(&b.0.hypot(b.1)));
-    draw_line(
-        &mut chart,
-        Some("path"),
-        path_points(waypoints_ne, far),
-        Stroke::solid(BLACK_, 3),
-    )?;
-    for &(label, north, east, color) in tracks {
-        let pts: Vec<(f64, f64)> = east.iter().zip(north).map(|(e, n)| (*e, *n)).collect();
-        draw_line(&mut chart, Some(label), pts, Stroke::solid(color, 2))?;
-    }
-    draw_legend(&mut chart, SeriesLabelPosition::LowerRight, 0.9, 16)?;
-    Ok(())
-}
-
-/// Margin around the route in the trajectory panels, m.
-const ROUTE_MARGIN_M: f64 = 25.0;
-
 const THRUSTER_COLORS: [RGBColor; 4] = [BLUE_, ORANGE_, GREEN_, PURPLE_];
 
 fn draw_hull<DB: DrawingBackend<ErrorType: 'static>>(
@@ -176,7 +137,7 @@ fn draw_hull<DB: DrawingBackend<ErrorType: 'static>>(
         &left,
         "Trajectory (East right, North up)",
         &d.waypoints_ne,
-        &[("vessel", &d.north, &d.east, BLUE_)],
+        &[("vessel", &d.north, &d.east, Stroke::solid(BLUE_, 2))],
     )?;
     let panels = right.split_evenly((4, 1));
     time_panel(
@@ -273,14 +234,14 @@ fn draw_sideslip<DB: DrawingBackend<ErrorType: 'static>>(
     let (head, body) = root.split_vertically(48);
     draw_title(&head, title)?;
     let (left, right) = body.split_horizontally(w * 2 / 5);
-    let tracks: Vec<(&str, &[f64], &[f64], RGBColor)> = runs
+    let tracks: Vec<(&str, &[f64], &[f64], Stroke)> = runs
         .iter()
         .map(|r| {
             (
                 r.stats.variant.label(),
                 r.trace.north_m.as_slice(),
                 r.trace.east_m.as_slice(),
-                variant_color(r.stats.variant),
+                Stroke::solid(variant_color(r.stats.variant), 2),
             )
         })
         .collect();

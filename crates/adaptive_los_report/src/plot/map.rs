@@ -248,18 +248,32 @@ pub fn write_map_png(
     runs: &[McRun],
     summary: &McSummary,
 ) -> Result<Drawing, PlotError> {
-    if runs.is_empty() {
-        return Err(PlotError::Empty("no Monte Carlo run"));
-    }
-    register_fonts()?;
-    let root = BitMapBackend::new(path, MAP_SIZE).into_drawing_area();
     let title = format!(
         "Monte Carlo: {} runs of `{}`, {:.1} % converged",
         summary.runs,
         summary.law,
         100.0 * summary.convergence_rate
     );
-    let (drawn, drawing) = audited(|| draw_map(&root, runs, summary, &title));
+    write_map_png_titled(path, runs, summary, &title)
+}
+
+/// [`write_map_png`] under another title (`tune` names the hull and the
+/// proposal).
+///
+/// # Errors
+/// As [`write_map_png`].
+pub fn write_map_png_titled(
+    path: &Path,
+    runs: &[McRun],
+    summary: &McSummary,
+    title: &str,
+) -> Result<Drawing, PlotError> {
+    if runs.is_empty() {
+        return Err(PlotError::Empty("no Monte Carlo run"));
+    }
+    register_fonts()?;
+    let root = BitMapBackend::new(path, MAP_SIZE).into_drawing_area();
+    let (drawn, drawing) = audited(|| draw_map(&root, runs, summary, title));
     drawn.map_err(draw_err(path))?;
     root.present().msg().map_err(draw_err(path))?;
     Ok(drawing)

@@ -25,9 +25,9 @@ use thiserror::Error;
 
 pub use comparison::write_comparison_png;
 pub use extent::{Clipped, Drawing};
-pub use figures::{figure_notes, write_figures, FigureData, FigureRecorder};
+pub use figures::{figure_notes, write_figures, DataSource, FigureData, FigureRecorder};
 pub use hull::{write_hull_png, write_sideslip_png, HullData, HullRecorder, HULL_SIZE};
-pub use map::write_map_png;
+pub use map::{write_map_png, write_map_png_titled};
 
 /// Pixel size of `figures.png` / `figures.svg` (width, height).
 pub const FIGURE_SIZE: (u32, u32) = (1800, 2160);

@@ -227,13 +227,30 @@ pub(super) fn draw_legend<'a, DB: DrawingBackend<ErrorType: 'static> + 'a>(
         .msg()
 }
 
-/// A time-series panel: title, unit, curves over `t`.
+/// What an empty panel of a simulation says: its law has no such value.
+pub(super) const NOT_COMPUTED: &str = "not computed by this law";
+
+/// A time-series panel: title, unit, curves over `t`; "not computed by this
+/// law" when no curve has a value.
 pub(super) fn time_panel<DB: DrawingBackend<ErrorType: 'static>>(
     area: &DrawingArea<DB, Shift>,
     title: &str,
     unit: &str,
     t: &[f64],
     curves: &[Curve<'_>],
+) -> Drawn {
+    time_panel_noting(area, title, unit, t, curves, NOT_COMPUTED)
+}
+
+/// As [`time_panel`], with `empty_note` written across a panel whose
+/// curves have no value.
+pub(super) fn time_panel_noting<DB: DrawingBackend<ErrorType: 'static>>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    unit: &str,
+    t: &[f64],
+    curves: &[Curve<'_>],
+    empty_note: &str,
 ) -> Drawn {
     let shown: Vec<&Curve<'_>> = curves.iter().filter(|c| c.drawable()).collect();
     let (t0, t1) = (
@@ -258,7 +275,7 @@ pub(super) fn time_panel<DB: DrawingBackend<ErrorType: 'static>>(
     }
     if shown.is_empty() {
         let style = (FONT, 16).into_font().color(&GREY_);
-        let msg = "not computed by this law";
+        let msg = empty_note;
         let (w, h) = area.dim_in_pixel();
         let (tw, _) = area.estimate_text_size(msg, &style).msg()?;
         area.draw(&Text::new(
@@ -328,14 +345,21 @@ pub(super) fn ne_chart<'a, DB: DrawingBackend<ErrorType: 'static>>(
     Ok(chart)
 }
 
+/// (min, max) of the finite values; (0, 0) when there is none (a
+/// recording without positions), so that an axis can still be built.
 pub(super) fn range_of(values: &[&[f64]]) -> (f64, f64) {
-    values
+    let (lo, hi) = values
         .iter()
         .flat_map(|v| v.iter())
         .filter(|v| v.is_finite())
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
             (lo.min(v), hi.max(v))
-        })
+        });
+    if lo <= hi {
+        (lo, hi)
+    } else {
+        (0.0, 0.0)
+    }
 }
 
 /// The path polyline, from the first waypoint through every waypoint and
@@ -358,6 +382,46 @@ pub(super) fn path_points(
     }
     pts
 }
+
+/// The path and one or more vessel tracks (label, North, East, stroke) on
+/// a North-East chart that holds all of them.
+pub(super) fn draw_tracks<DB: DrawingBackend<ErrorType: 'static>>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    waypoints_ne: &[[f64; 2]],
+    tracks: &[(&str, &[f64], &[f64], Stroke)],
+) -> Drawn {
+    // The route and every track to its far end (with a margin): a track
+    // cut at the chart's edge would hide where the vessel went.
+    let wp_e: Vec<f64> = waypoints_ne.iter().map(|w| w[1]).collect();
+    let wp_n: Vec<f64> = waypoints_ne.iter().map(|w| w[0]).collect();
+    let mut es: Vec<&[f64]> = tracks.iter().map(|t| t.2).collect();
+    let mut ns: Vec<&[f64]> = tracks.iter().map(|t| t.1).collect();
+    es.push(&wp_e);
+    ns.push(&wp_n);
+    let pad = |(lo, hi): (f64, f64)| (lo - ROUTE_MARGIN_M, hi + ROUTE_MARGIN_M);
+    let mut chart = ne_chart(area, title, pad(range_of(&es)), pad(range_of(&ns)))?;
+    let far = tracks
+        .iter()
+        .filter_map(|t| t.1.last().zip(t.2.last()))
+        .map(|(n, e)| (*n, *e))
+        .max_by(|a, b| a.0.hypot(a.1).total_cmp(&b.0.hypot(b.1)));
+    draw_line(
+        &mut chart,
+        Some("path"),
+        path_points(waypoints_ne, far),
+        Stroke::solid(BLACK_, 3),
+    )?;
+    for &(label, north, east, stroke) in tracks {
+        let pts: Vec<(f64, f64)> = east.iter().zip(north).map(|(e, n)| (*e, *n)).collect();
+        draw_line(&mut chart, Some(label), pts, stroke)?;
+    }
+    draw_legend(&mut chart, SeriesLabelPosition::LowerRight, 0.9, 16)?;
+    Ok(())
+}
+
+/// Margin around the route in the trajectory panels, m.
+const ROUTE_MARGIN_M: f64 = 25.0;
 
 #[cfg(test)]
 mod tests {
