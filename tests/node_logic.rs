@@ -127,6 +127,48 @@ fn otter_guidance_file_has_the_otter_scenarios_law() {
     c.build_law().expect("the law builds on the route");
 }
 
+/// `msg_config/guidance_boat.yaml` (the README's boat recipe) is what
+/// `adaptive_los tune --max-current 0.5` proposes for the built-in Otter:
+/// the proposal's law, every other parameter at the node's default, no
+/// path; and the same parameter section the proposal renders.
+#[test]
+fn boat_guidance_file_is_the_tuners_proposal_for_the_otter() {
+    use adaptive_los_core::vessel::hull::otter::otter;
+    use adaptive_los_offline::{Scenario, OTTER_SCENARIO_YAML};
+    use adaptive_los_studies::tune::{autopilot_for, propose, HullLimits};
+    let base = Scenario::from_yaml(OTTER_SCENARIO_YAML)
+        .unwrap()
+        .hull_autopilot;
+    let limits = HullLimits::of(&otter(), &autopilot_for(&otter(), base));
+    let proposal = propose(&limits, 0.5).unwrap();
+    let args = args_with_file("guidance_boat.yaml", "los_guidance");
+    let mut c = GuidanceConfig::default();
+    for (name, value) in args.effective_params() {
+        if name != "use_sim_time" {
+            c.assign(&name, &value)
+                .unwrap_or_else(|e| panic!("guidance_boat.yaml: {name}: {e}"));
+        }
+    }
+    c.validate()
+        .expect("guidance_boat.yaml is valid as a whole");
+    assert!(!c.has_path(), "the recipe's file carries no mission");
+    let want = GuidanceConfig {
+        law: proposal.params,
+        ..GuidanceConfig::default()
+    };
+    assert_eq!(c, want);
+    let section = |text: &str| {
+        let at = text.find("/**/los_guidance:").expect("a node section");
+        text[at..].to_string()
+    };
+    let file = std::fs::read_to_string(format!(
+        "{}/msg_config/guidance_boat.yaml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap();
+    assert_eq!(section(&file), section(&want.params_file_of("")));
+}
+
 #[test]
 fn invalid_sets_are_rejected_with_a_reason_and_the_old_value_kept() {
     let mut node = GuidanceLogic::new(GuidanceConfig::paper()).unwrap();

@@ -1,7 +1,8 @@
 //! Studies built on the simulator: every law on one scenario
 //! ([`compare`]), the Monte Carlo map of where the law converges
-//! ([`montecarlo`]) and the ablation of eq. (15)'s sideslip term
-//! ([`sideslip`]). Pure: statistics in memory, files written by
+//! ([`montecarlo`]), the ablation of eq. (15)'s sideslip term
+//! ([`sideslip`]) and gains proposed for a hull and checked on it
+//! ([`tune`]). Pure: statistics in memory, files written by
 //! `adaptive_los_report`.
 //!
 //! A layer of the workspace; the map of all of them is the repository's
@@ -14,3 +15,4 @@
 pub mod compare;
 pub mod montecarlo;
 pub mod sideslip;
+pub mod tune;

@@ -350,6 +350,12 @@ impl GuidanceConfig {
         render_params_file_of(PARAMS_FILE_HEADER, "los_guidance", &Self::paper())
     }
 
+    /// This configuration as a parameter file under `header` (a comment
+    /// block; `adaptive_los tune` writes its proposal so).
+    pub fn params_file_of(&self, header: &str) -> String {
+        render_params_file_of(header, "los_guidance", self)
+    }
+
     /// A path is given (`waypoints` or `waypoints_geo`).
     pub fn has_path(&self) -> bool {
         !(self.waypoints_ne.is_empty() && self.waypoints_geo.is_empty())
