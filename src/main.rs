@@ -6,6 +6,9 @@
 
 use std::path::PathBuf;
 
+mod bag_cmd;
+mod tune;
+
 use adaptive_los::adaptive_los_core::{HullParams, LawKind};
 use adaptive_los::shell::demo::{final_table, run_demo, DemoOptions, DemoVessel};
 use adaptive_los::shell::{
@@ -99,7 +102,11 @@ enum Command {
         /// figures.svg (and hull.png with a hull: sway, thrust, estimates).
         #[arg(long)]
         out: PathBuf,
+        /// Also write the run as a rosbag2 MCAP file of the live topics (docs/BAGS.md).
+        #[arg(long, value_name = "FILE.mcap")]
+        mcap: Option<PathBuf>,
     },
+    Plot(bag_cmd::PlotArgs),
     /// Run every guidance law on the same scenario and compare them.
     Compare {
         #[command(flatten)]
@@ -119,6 +126,12 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Propose the guidance node's gains for a hull (lookahead, particle
+    /// speed, k1-k4, M_theta, u_rd limits) from its length, top speed and
+    /// turn rate and the strongest current to expect; check them by a
+    /// Monte Carlo on that hull; write guidance_node.yaml (a
+    /// `--params-file` for the node), tune.png and verification.json.
+    Tune(tune::TuneArgs),
     /// Run a scenario many times with random current and start pose, in
     /// parallel, and map where the law converges. The current and start
     /// options of the scenario are replaced by the random draws.
@@ -348,7 +361,12 @@ impl ScenarioArgs {
     }
 }
 
-fn simulate(args: &ScenarioArgs, law: Option<LawKind>, out: &std::path::Path) -> Result<()> {
+fn simulate(
+    args: &ScenarioArgs,
+    law: Option<LawKind>,
+    out: &std::path::Path,
+    mcap: &Option<PathBuf>,
+) -> Result<()> {
     let mut scenario = args.build_with_node_surge_limits()?;
     if let Some(law) = law {
         scenario.law = law;
@@ -358,6 +376,7 @@ fn simulate(args: &ScenarioArgs, law: Option<LawKind>, out: &std::path::Path) ->
     let mut csv = TrajectoryWriter::create(&out.join("trajectory.csv"))?;
     let mut summary = SummaryBuilder::new(&scenario);
     let mut figures = FigureRecorder::new(&scenario);
+    let mut mcap_out = bag_cmd::McapOut::create(mcap.as_deref(), &scenario)?;
     let mut hull = match scenario.vessel {
         VesselKind::Otter => Some(HullRecorder::new(
             &scenario,
@@ -375,11 +394,13 @@ fn simulate(args: &ScenarioArgs, law: Option<LawKind>, out: &std::path::Path) ->
         if write_err.is_none() {
             write_err = csv.write(s).err();
         }
+        mcap_out.write(s);
     })?;
     if let Some(e) = write_err {
         return Err(e.into());
     }
     csv.finish()?;
+    mcap_out.finish()?;
     let summary = summary.finish().context("simulation produced no samples")?;
     write_summary(&out.join("summary.json"), &summary)?;
     if let Some(f) = &summary.feasibility {
@@ -613,9 +634,16 @@ fn main() -> Result<()> {
             );
             Ok(())
         }
-        Command::Simulate { scenario, law, out } => simulate(scenario, *law, out),
+        Command::Simulate {
+            scenario,
+            law,
+            out,
+            mcap,
+        } => simulate(scenario, *law, out, mcap),
+        Command::Plot(args) => bag_cmd::plot(&args.bag, &args.out),
         Command::Compare { scenario, out } => compare_laws(scenario, out),
         Command::Sideslip { scenario, out } => sideslip_ablation(scenario, out),
+        Command::Tune(args) => tune::run(args, load_vessel_file),
         Command::Montecarlo {
             scenario,
             law,

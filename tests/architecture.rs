@@ -41,6 +41,15 @@ const LAYERS: &[(&str, &[&str])] = &[
         ],
     ),
     (
+        "adaptive_los_bag",
+        &[
+            "adaptive_los_core",
+            "adaptive_los_offline",
+            "adaptive_los_studies",
+            "adaptive_los_report",
+        ],
+    ),
+    (
         "adaptive_los_logic",
         &[
             "adaptive_los_core",
@@ -57,6 +66,7 @@ const LAYERS: &[(&str, &[&str])] = &[
             "adaptive_los_offline",
             "adaptive_los_studies",
             "adaptive_los_report",
+            "adaptive_los_bag",
             "adaptive_los_logic",
             "adaptive_los_ros",
         ],
@@ -71,8 +81,9 @@ const MIDDLEWARE_CRATES: &[&str] = &["adaptive_los_ros", "adaptive_los"];
 /// The middleware itself: the product reaches it only through the ROS
 /// plumbing's seam, never as a direct dependency.
 const SEAM_ONLY: &[&str] = &["ros2-client", "rustdds", "zenoh"];
-/// Plotting: only the report layer and the product.
-const PLOTTING_CRATES: &[&str] = &["adaptive_los_report", "adaptive_los"];
+/// Plotting: only the report layer, the recordings above it (which draw
+/// through it) and the product.
+const PLOTTING_CRATES: &[&str] = &["adaptive_los_report", "adaptive_los_bag", "adaptive_los"];
 
 /// Normal dependencies the core crate may have.
 const CORE_DEPENDENCIES: &[&str] = &["nalgebra", "thiserror", "serde"];

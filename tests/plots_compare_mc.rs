@@ -86,7 +86,8 @@ fn figure_page_is_a_valid_png_and_svg_with_every_panel() {
     assert!((data.theta_y_hat.last().unwrap() - ty).abs() < 1e-3);
     let notes = plot::figure_notes(&scenario, &summary.finish().unwrap());
     let (png, svg) = (dir.path().join("f.png"), dir.path().join("f.svg"));
-    plot::write_figures(&png, &svg, &data, "test page", &notes).unwrap();
+    let drawing = plot::write_figures(&png, &svg, &data, "test page", &notes).unwrap();
+    assert!(drawing.shows_everything(), "{:?}", drawing.clipped);
     assert_png(&png, FIGURE_SIZE);
     let texts = assert_svg(&svg, FIGURE_SIZE);
     for want in [
@@ -124,7 +125,8 @@ fn figure_page_of_a_law_without_estimates_still_draws() {
     assert!(data.uc_hat.iter().all(|v| v.is_nan()));
     assert!(data.beta_hat_deg.iter().all(|v| v.is_finite()));
     let (png, svg) = (dir.path().join("a.png"), dir.path().join("a.svg"));
-    plot::write_figures(&png, &svg, &data, "ALOS", &[]).unwrap();
+    let drawing = plot::write_figures(&png, &svg, &data, "ALOS", &[]).unwrap();
+    assert!(drawing.shows_everything(), "{:?}", drawing.clipped);
     assert_png(&png, FIGURE_SIZE);
     assert_svg(&svg, FIGURE_SIZE);
 }
@@ -156,7 +158,8 @@ fn comparison_files_have_the_documented_columns() {
         assert_eq!(row[4].is_empty(), row[0] == "los", "{row:?}");
     }
     let png = dir.path().join("comparison.png");
-    plot::write_comparison_png(&png, &runs, &scenario, "comparison").unwrap();
+    let drawing = plot::write_comparison_png(&png, &runs, &scenario, "comparison").unwrap();
+    assert!(drawing.shows_everything(), "{:?}", drawing.clipped);
     assert_png(&png, COMPARISON_SIZE);
 }
 
@@ -290,7 +293,8 @@ fn monte_carlo_is_deterministic_for_a_seed_and_writes_its_files() {
     }
     assert_eq!(json["runs"], 6);
     let png = dir.path().join("map.png");
-    plot::write_map_png(&png, &runs, &summary).unwrap();
+    let drawing = plot::write_map_png(&png, &runs, &summary).unwrap();
+    assert!(drawing.shows_everything(), "{:?}", drawing.clipped);
     assert_png(&png, MAP_SIZE);
 }
 
