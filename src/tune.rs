@@ -12,7 +12,8 @@ use adaptive_los_report::plot;
 use adaptive_los_report::write_mc_summary;
 use adaptive_los_studies::montecarlo::McSummary;
 use adaptive_los_studies::tune::{
-    autopilot_for, propose, verification_scenario, verify, HullLimits, Proposal,
+    autopilot_for, propose_with_lookahead_scale, verification_scenario, verify, HullLimits,
+    Proposal, LOOKAHEAD_SEARCH_FACTOR,
 };
 use anyhow::{bail, Context, Result};
 use clap::Args;
@@ -45,6 +46,9 @@ pub struct TuneArgs {
 
 /// Share of the check's runs that must converge for the proposal to pass.
 pub const PASS_RATE: f64 = 0.9;
+
+/// Longer lookaheads the check tries when the rules' one fails.
+pub const LOOKAHEAD_SEARCH_STEPS: usize = 5;
 
 /// The tuning of one hull: what the rules proposed and how it flew.
 pub struct Tuned {
@@ -100,9 +104,36 @@ pub fn tune(args: &TuneArgs, load: impl Fn(&Path) -> HullParams) -> Result<Tuned
     }
     let limits = HullLimits::of(&params, &autopilot);
     autopilot.surge_max_m_s = limits.top_speed_m_s;
-    let proposal = propose(&limits, args.max_current)?;
-    let scenario = verification_scenario(hull, autopilot, proposal.params, &params.name);
-    let (runs, summary) = verify(&scenario, args.max_current, args.runs, args.seed)?;
+    // The rules' lookahead first; while the check fails, a longer one
+    // (a slower LOS loop), up to LOOKAHEAD_SEARCH_STEPS times.
+    let mut scale = 1.0;
+    let mut tried = Vec::new();
+    let (proposal, scenario, runs, summary) = loop {
+        let proposal = propose_with_lookahead_scale(&limits, args.max_current, scale)?;
+        let scenario =
+            verification_scenario(hull.clone(), autopilot, proposal.params, &params.name);
+        let (runs, summary) = verify(&scenario, args.max_current, args.runs, args.seed)?;
+        let passed = summary.convergence_rate >= PASS_RATE;
+        if passed || tried.len() == LOOKAHEAD_SEARCH_STEPS {
+            break (proposal, scenario, runs, summary);
+        }
+        tried.push((proposal.params.lookahead_m, summary.convergence_rate));
+        scale *= LOOKAHEAD_SEARCH_FACTOR;
+    };
+    let mut proposal = proposal;
+    if !tried.is_empty() {
+        let failed: Vec<String> = tried
+            .iter()
+            .map(|(d, rate)| format!("{d} m: {:.0} %", 100.0 * rate))
+            .collect();
+        proposal.rules.push((
+            "lookahead search",
+            format!(
+                "the check failed with {} converged, so Delta grew by {LOOKAHEAD_SEARCH_FACTOR}x per try",
+                failed.join(", ")
+            ),
+        ));
+    }
 
     let out = &args.out;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;

@@ -169,6 +169,43 @@ fn boat_guidance_file_is_the_tuners_proposal_for_the_otter() {
     assert_eq!(section(&file), section(&want.params_file_of("")));
 }
 
+/// `msg_config/guidance_viknes830.yaml` is the tuner's proposal for the
+/// Viknes 830 after its lookahead search (five tries: 1.5^5 the rules'
+/// lookahead; docs/TUNING.md).
+#[test]
+fn viknes_guidance_file_is_the_tuners_proposal_after_the_search() {
+    use adaptive_los_offline::{hull_from_yaml, Scenario, OTTER_SCENARIO_YAML};
+    use adaptive_los_studies::tune::{
+        autopilot_for, propose_with_lookahead_scale, HullLimits, LOOKAHEAD_SEARCH_FACTOR,
+    };
+    let dir = env!("CARGO_MANIFEST_DIR");
+    let hull = hull_from_yaml(
+        &std::fs::read_to_string(format!("{dir}/msg_config/vessels/viknes830.yaml")).unwrap(),
+    )
+    .unwrap();
+    let base = Scenario::from_yaml(OTTER_SCENARIO_YAML)
+        .unwrap()
+        .hull_autopilot;
+    let limits = HullLimits::of(&hull, &autopilot_for(&hull, base));
+    let scale = LOOKAHEAD_SEARCH_FACTOR.powi(5);
+    let proposal = propose_with_lookahead_scale(&limits, 1.0, scale).unwrap();
+    assert_eq!(proposal.params.lookahead_m, 250.0);
+    let args = args_with_file("guidance_viknes830.yaml", "los_guidance");
+    let mut c = GuidanceConfig::default();
+    for (name, value) in args.effective_params() {
+        if name != "use_sim_time" {
+            c.assign(&name, &value).unwrap();
+        }
+    }
+    assert_eq!(
+        c,
+        GuidanceConfig {
+            law: proposal.params,
+            ..GuidanceConfig::default()
+        }
+    );
+}
+
 #[test]
 fn invalid_sets_are_rejected_with_a_reason_and_the_old_value_kept() {
     let mut node = GuidanceLogic::new(GuidanceConfig::paper()).unwrap();

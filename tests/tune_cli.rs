@@ -1,7 +1,8 @@
 //! `adaptive_los tune` as a user runs it: on the built-in Otter it writes
 //! a parameter file the node reads, the check's figure and its summary;
-//! on the Viknes 830 the check fails and says so (exit 1, files kept for
-//! inspection); a current the hull cannot outrun is refused.
+//! on the Viknes 830 the check finds a longer lookahead; where nothing
+//! passes it says so (exit 1, files kept for inspection); a current the
+//! hull cannot outrun is refused.
 
 use std::path::Path;
 use std::process::{Command, Output};
@@ -78,8 +79,10 @@ fn the_otters_proposal_is_a_params_file_the_node_reads_and_the_check_passes() {
     assert!(out.join("scenario.yaml").is_file());
 }
 
+/// The Viknes 830: the rules' 33 m lookahead fails the check, and the
+/// search finds the one that holds (250 m, 30 lengths).
 #[test]
-fn a_hull_the_check_fails_on_exits_1_with_the_files_for_inspection() {
+fn the_check_searches_a_longer_lookahead_for_the_viknes() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("viknes");
     let hull = concat!(
@@ -87,18 +90,62 @@ fn a_hull_the_check_fails_on_exits_1_with_the_files_for_inspection() {
         "/msg_config/vessels/viknes830.yaml"
     );
     let o = tune(
-        &["--vessel-file", hull, "--max-current", "1.0", "--runs", "4"],
+        &["--vessel-file", hull, "--max-current", "1.0", "--runs", "8"],
+        &out,
+    );
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        stdout.contains("the check failed with 33 m: 0 %, 50 m: 0 %"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("(the check's search): 250"), "{stdout}");
+    assert!(
+        stdout.contains("8 runs (seed 1): 100.0 % converged"),
+        "{stdout}"
+    );
+}
+
+/// A hull no lookahead saves (the Viknes with a 40 N rudder): exit 1, the
+/// files written and marked.
+#[test]
+fn a_hull_the_check_fails_on_exits_1_with_the_files_for_inspection() {
+    let dir = tempfile::tempdir().unwrap();
+    let viknes = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/msg_config/vessels/viknes830.yaml"
+    ))
+    .unwrap();
+    let weak = viknes
+        .replace("max_forward_n: 645.0", "max_forward_n: 40.0")
+        .replace("max_astern_n: 645.0", "max_astern_n: 40.0");
+    assert_ne!(weak, viknes);
+    let hull = dir.path().join("weak_rudder.yaml");
+    std::fs::write(&hull, weak).unwrap();
+    let out = dir.path().join("weak");
+    let o = tune(
+        &[
+            "--vessel-file",
+            hull.to_str().unwrap(),
+            "--max-current",
+            "1.0",
+            "--runs",
+            "4",
+        ],
         &out,
     );
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{stderr}");
     assert!(
-        stderr.contains("the check failed: 0.0 % of 4 runs converged"),
+        stderr.contains("the check failed: 25.0 % of 4 runs converged"),
         "{stderr}"
     );
     let text = std::fs::read_to_string(out.join("guidance_node.yaml")).unwrap();
     assert!(text.contains("THE CHECK FAILED"), "{text}");
-    assert!(text.contains("lookahead_m: max(4 L = 33.20 m"), "{text}");
 }
 
 #[test]

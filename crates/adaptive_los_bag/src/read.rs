@@ -145,7 +145,7 @@ pub fn bag_files(path: &Path) -> Result<Vec<PathBuf>, BagError> {
                 && !info.compression_mode.eq_ignore_ascii_case("none")
             {
                 return Err(meta(format!(
-                    "compression mode `{}` is not read: `ros2 bag decompress` it, or record with \
+                    "compression mode `{}` is not read: `ros2 bag convert` it to uncompressed MCAP, or record with \
                      MCAP's own chunk compression (the default)",
                     info.compression_mode
                 )));

@@ -198,6 +198,25 @@ fn round2(x: f64) -> f64 {
 /// # Errors
 /// A non-positive input, or a current the hull cannot outrun.
 pub fn propose(limits: &HullLimits, max_current_m_s: f64) -> Result<Proposal, TuneError> {
+    propose_with_lookahead_scale(limits, max_current_m_s, 1.0)
+}
+
+/// Each step of the check's search for a lookahead: the rule's Delta is a
+/// floor (geometry and turning), not a bound on what the heading loop
+/// can follow; a hull whose heading and sway respond slowly needs a
+/// slower LOS loop, Ut / Delta, and the check finds how much slower.
+pub const LOOKAHEAD_SEARCH_FACTOR: f64 = 1.5;
+
+/// [`propose`] with the rule's lookahead times `scale` (>= 1) and the gains
+/// that follow from it.
+///
+/// # Errors
+/// As [`propose`].
+pub fn propose_with_lookahead_scale(
+    limits: &HullLimits,
+    max_current_m_s: f64,
+    scale: f64,
+) -> Result<Proposal, TuneError> {
     for (what, value) in [
         ("length_m", limits.length_m),
         ("top_speed_m_s", limits.top_speed_m_s),
@@ -228,7 +247,8 @@ pub fn propose(limits: &HullLimits, max_current_m_s: f64) -> Result<Proposal, Tu
     // Delta: a few hull lengths, and no shorter than the turn the hull
     // makes at Ut (radius Ut / r_max), or it overshoots every corner.
     let turn_radius = ut / limits.yaw_rate_max_rad_s;
-    let delta = round2((LOOKAHEAD_LENGTHS * limits.length_m).max(turn_radius));
+    let floor = (LOOKAHEAD_LENGTHS * limits.length_m).max(turn_radius);
+    let delta = round2(floor * scale.max(1.0));
     // The guidance geometry's rate: how fast LOS closes a cross-track
     // error, Ur / Delta at Ur = Ut.
     let geometry = ut / delta;
@@ -287,8 +307,13 @@ pub fn propose(limits: &HullLimits, max_current_m_s: f64) -> Result<Proposal, Tu
         (
             "lookahead_m",
             format!(
-                "max({LOOKAHEAD_LENGTHS} L = {:.2} m, turn radius Ut / r_max = {turn_radius:.2} m): {delta}",
-                LOOKAHEAD_LENGTHS * limits.length_m
+                "max({LOOKAHEAD_LENGTHS} L = {:.2} m, turn radius Ut / r_max = {turn_radius:.2} m){}: {delta}",
+                LOOKAHEAD_LENGTHS * limits.length_m,
+                if scale > 1.0 {
+                    format!(" x {scale:.3} (the check's search)")
+                } else {
+                    String::new()
+                }
             ),
         ),
         (
