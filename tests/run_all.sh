@@ -17,13 +17,14 @@
 #    If PRIVATE_NET_INSIDE=1 is already set, it checks that only `lo`
 #    exists and does not nest.
 # 3. Inside, tier 1: one release build with the security feature serves
-#    everything: cargo test of the whole workspace (all targets, then doc
-#    tests), then the rclpy tests on those binaries: Kilted's whole suite
+#    everything: cargo test of the whole workspace (libraries, binaries,
+#    integration tests, then doc tests), the examples, then the rclpy tests
+#    on those binaries: Kilted's whole suite
 #    but Zenoh's, and Jazzy's wire check (smoke, parameters, closed loop).
 #    Release, because the rclpy tests run the nodes at 10-100x real time
 #    (SROS2 among them): on a debug build they miss steps.
-#    Tier 2: Jazzy's remaining suite (the 3-minute participant churn among
-#    it); the zenoh,security build (about 8 minutes more) with the ROS
+#    Tier 2: the benches run once as tests; Jazzy's remaining suite (the
+#    3-minute participant churn among it); the zenoh,security build (about 8 minutes more) with the ROS
 #    crate's feature unit tests and the Zenoh rclpy tests of both
 #    distributions; the unit tests of the patched RustDDS (crates/rustdds:
 #    upstream's 700 and those of the patches); the ROS package check
@@ -195,17 +196,24 @@ JAZZY_TIER1=("$PY/test_smoke.py" "$PY/test_nodes_parameters.py" "$PY/test_nodes_
 ZENOH_TESTS="$PY/test_zenoh.py"
 
 if tier 1; then
-  run_step cargo-test cargo cargo test --workspace --all-targets "${FEATURES[@]}" --no-fail-fast
+  # Libraries, binaries and integration tests; the examples are built (not
+  # as tests: they have none) under the names the rclpy tests run, and the
+  # benches run in tier 2.
+  run_step cargo-test cargo cargo test --workspace --lib --bins --tests "${FEATURES[@]}" --no-fail-fast
   run_step cargo-doctest cargo cargo test --workspace --doc "${FEATURES[@]}"
+  run_step cargo-build-examples none cargo build --workspace --examples "${FEATURES[@]}"
   if has_distro kilted; then pytest_suite kilted pytest-kilted --ignore "$ZENOH_TESTS" "$PY"; fi
   if has_distro jazzy; then pytest_suite jazzy pytest-jazzy-wire "${JAZZY_TIER1[@]}"; fi
 fi
 
 if tier 2; then
-  if [[ ! -x "$ADAPTIVE_LOS_BIN_DIR/guidance_node" ]]; then
+  if [[ ! -x "$ADAPTIVE_LOS_BIN_DIR/guidance_node" || ! -x "$ROS_ECHO_BIN" ]]; then
     log "tier 2 starts on tier 1's build: building it"
     run_step cargo-build none cargo build --workspace --bins --examples "${FEATURES[@]}"
   fi
+  # The benches once each, as tests (criterion's test mode; it prints
+  # no "test result" line, so the exit code decides).
+  run_step cargo-test-benches none cargo test --workspace --benches "${FEATURES[@]}"
   if has_distro jazzy; then
     skip=(--ignore "$ZENOH_TESTS")
     for f in "${JAZZY_TIER1[@]}"; do skip+=(--ignore "$f"); done
