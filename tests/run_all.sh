@@ -19,19 +19,20 @@
 # 3. Inside, tier 1: one release build with the security feature serves
 #    everything: cargo test of the whole workspace (libraries, binaries,
 #    integration tests, then doc tests), the examples, then the rclpy tests
-#    on those binaries: Kilted's whole suite
-#    but Zenoh's, and Jazzy's wire check (smoke, parameters, closed loop).
-#    Release, because the rclpy tests run the nodes at 10-100x real time
-#    (SROS2 among them): on a debug build they miss steps.
-#    Tier 2: the benches run once as tests; Jazzy's remaining suite (the
-#    3-minute participant churn among it); the zenoh,security build (about 8 minutes more) with the ROS
-#    crate's feature unit tests and the Zenoh rclpy tests of both
-#    distributions; the unit tests of the patched RustDDS (crates/rustdds:
-#    upstream's 700 and those of the patches); the ROS package check
-#    (tests/colcon_package.sh: colcon build, release, no features, as a
-#    ROS user builds it); the soak (tests/soak.sh's test: an hour of
-#    simulated time over DDS with faults); and the unit tests of the
-#    product and the ROS crate in that default build.
+#    on those binaries: Kilted's suite but Zenoh's tests and the long ones
+#    (marked tier2), and Jazzy's wire check (test_smoke.py). Release,
+#    because the rclpy tests run the nodes at 10-100x real time (SROS2
+#    among them): on a debug build they miss steps.
+#    Tier 2: the benches, run once as tests; the rest of Jazzy's suite (the
+#    3-minute participant churn among it); the zenoh,security build (about
+#    8 minutes more) with the ROS crate's feature unit tests and the Zenoh
+#    rclpy tests of both distributions; Kilted's long tests; the unit tests
+#    of the patched RustDDS (crates/rustdds: upstream's 700 and those of
+#    the patches); the ROS package check (tests/colcon_package.sh: colcon
+#    build, release, no features, as a ROS user builds it); the soak
+#    (tests/soak.sh's test: an hour of simulated time over DDS with
+#    faults); and the unit tests of the product and the ROS crate in that
+#    default build.
 #
 # Ends with a summary line "run_all: N passed, N failed, N skipped" and exits
 # non-zero if anything failed.
@@ -189,9 +190,10 @@ pytest_suite() {
 }
 has_distro() { [[ " $DISTROS " == *" $1 "* ]]; }
 PY="$ROOT/tests/python"
-# Jazzy's wire check in tier 1: Fast DDS 2.14's types, QoS, parameter
-# services and a closed loop; the rest of its suite is tier 2.
-JAZZY_TIER1=("$PY/test_smoke.py" "$PY/test_nodes_parameters.py" "$PY/test_nodes_closed_loop.py")
+# Jazzy's wire check in tier 1 (Fast DDS 2.14 against ros2-client: the
+# message types, QoS, remaps, parameter services, signals); the rest of
+# its suite is tier 2.
+JAZZY_TIER1=("$PY/test_smoke.py")
 
 ZENOH_TESTS="$PY/test_zenoh.py"
 
@@ -202,7 +204,7 @@ if tier 1; then
   run_step cargo-test cargo cargo test --workspace --lib --bins --tests "${FEATURES[@]}" --no-fail-fast
   run_step cargo-doctest cargo cargo test --workspace --doc "${FEATURES[@]}"
   run_step cargo-build-examples none cargo build --workspace --examples "${FEATURES[@]}"
-  if has_distro kilted; then pytest_suite kilted pytest-kilted --ignore "$ZENOH_TESTS" "$PY"; fi
+  if has_distro kilted; then pytest_suite kilted pytest-kilted -m "not tier2" --ignore "$ZENOH_TESTS" "$PY"; fi
   if has_distro jazzy; then pytest_suite jazzy pytest-jazzy-wire "${JAZZY_TIER1[@]}"; fi
 fi
 
@@ -225,6 +227,7 @@ if tier 2; then
   for d in kilted jazzy; do
     if has_distro "$d"; then pytest_suite "$d" "pytest-$d-zenoh" "$ZENOH_TESTS"; fi
   done
+  if has_distro kilted; then pytest_suite kilted pytest-kilted-long -m tier2 --ignore "$ZENOH_TESTS" "$PY"; fi
   if [[ "${RUN_ALL_PRUNE:-0}" == 1 && -d "$ROOT/target/debug" ]]; then
     log "RUN_ALL_PRUNE=1: removing target/debug"
     rm -rf "$ROOT/target/debug"

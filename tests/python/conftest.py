@@ -25,6 +25,14 @@ BIN_DIR = Path(os.environ.get("ADAPTIVE_LOS_BIN_DIR", REPO / "target" / "release
 DEFAULT_ECHO_BIN = BIN_DIR / "examples" / "ros_echo"
 
 
+def pytest_configure(config):
+    config.addinivalue_line(
+        "markers",
+        "tier2: a long test (a 'never' over hundreds of trials): tests/run_all.sh runs it in "
+        "its second tier (--tier 2), on every distribution",
+    )
+
+
 def pytest_collection_modifyitems(config, items):
     if os.environ.get("PRIVATE_NET_INSIDE") != "1":
         skip = pytest.mark.skip(

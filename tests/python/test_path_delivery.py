@@ -56,6 +56,7 @@ class StatusWatch:
         self.session.node.destroy_subscription(self.sub)
 
 
+@pytest.mark.tier2
 def test_one_shot_paths_right_after_discovery_are_never_lost(session):
     from diagnostic_msgs.msg import DiagnosticStatus
     from nav_msgs.msg import Path

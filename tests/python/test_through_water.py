@@ -103,6 +103,7 @@ def test_odometry_twist_fed_as_relative_velocity_is_named(session):
         diags.destroy()
 
 
+@pytest.mark.tier2
 def test_a_true_feed_with_noise_never_warns_over_section_vi(session):
     diags = Diagnostics(session)
     guidance = start_guidance(DOMAIN, "-p", "pose_input:=odometry", "-p", "use_sim_time:=true")
