@@ -104,17 +104,24 @@ pub(super) fn draw_line<'a, DB: DrawingBackend<ErrorType: 'static> + 'a>(
     let pts = within(chart, label.unwrap_or("(unlabelled)"), pts);
     let style = line_style(stroke.color, stroke.width);
     let mut first = true;
-    for run in pts
+    let finite = pts
         .split(|(x, y)| !(x.is_finite() && y.is_finite()))
-        .filter(|r| !r.is_empty())
-    {
+        .filter(|r| !r.is_empty());
+    let runs: Vec<Vec<(f64, f64)>> = finite
+        .flat_map(|run| {
+            let px: Vec<(i32, i32)> = run.iter().map(|p| chart.backend_coord(p)).collect();
+            split_at_sharp_turns(&px)
+                .into_iter()
+                .map(|(a, b)| run[a..=b].to_vec())
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    for run in runs {
         let anno = match stroke.dash {
             Some((dash, gap)) => chart
-                .draw_series(DashedLineSeries::new(run.to_vec(), dash, gap, style))
+                .draw_series(DashedLineSeries::new(run, dash, gap, style))
                 .msg()?,
-            None => chart
-                .draw_series(LineSeries::new(run.to_vec(), style))
-                .msg()?,
+            None => chart.draw_series(LineSeries::new(run, style)).msg()?,
         };
         if let (true, Some(label)) = (first, label) {
             anno.label(label).legend(move |at| legend_mark(stroke, at));
@@ -122,6 +129,40 @@ pub(super) fn draw_line<'a, DB: DrawingBackend<ErrorType: 'static> + 'a>(
         first = false;
     }
     Ok(())
+}
+
+/// Index ranges (first, last, inclusive) of a polyline of pixel points,
+/// cut where it turns back by more than 120 deg, the cut point in both
+/// pieces. plotters joins the segments of a line wider than 1 px at the
+/// miter on the inner side of each corner, uncapped: at a near reversal
+/// (a heading wrapping from +180 to -180 deg, a sharp spike) the miter
+/// reaches far across the panel and into the panels around it.
+pub(super) fn split_at_sharp_turns(px: &[(i32, i32)]) -> Vec<(usize, usize)> {
+    const COS_120_DEG: f64 = -0.5;
+    let mut pieces = Vec::new();
+    let mut start = 0;
+    // The last segment of non-zero length: its direction and end index.
+    let mut last: Option<((f64, f64), usize)> = None;
+    for i in 1..px.len() {
+        let d = (
+            f64::from(px[i].0 - px[i - 1].0),
+            f64::from(px[i].1 - px[i - 1].1),
+        );
+        let len = d.0.hypot(d.1);
+        if len == 0.0 {
+            continue;
+        }
+        let d = (d.0 / len, d.1 / len);
+        if let Some((prev, corner)) = last {
+            if prev.0 * d.0 + prev.1 * d.1 < COS_120_DEG {
+                pieces.push((start, corner));
+                start = corner;
+            }
+        }
+        last = Some((d, i));
+    }
+    pieces.push((start, px.len().saturating_sub(1)));
+    pieces
 }
 
 /// The legend's sample of a line drawn with `stroke`, at `(x, y)` pixels:
@@ -445,6 +486,69 @@ mod tests {
         assert!(inked > 200, "only {inked} pixels of text");
         // Anti-aliased glyph edges: grey levels, not just black and white.
         assert!(buf.chunks(3).any(|p| p[0] > 30 && p[0] < 220));
+    }
+
+    #[test]
+    fn a_polyline_is_cut_where_it_turns_back() {
+        // Samples closer than a pixel: a heading that wraps goes down the
+        // panel and back up a little in one pixel column, then on right.
+        let px = [(0, 0), (0, 100), (0, 97), (50, 97)];
+        assert_eq!(split_at_sharp_turns(&px), vec![(0, 1), (1, 3)]);
+        // A right angle is kept.
+        assert_eq!(
+            split_at_sharp_turns(&[(0, 0), (0, 9), (9, 9)]),
+            vec![(0, 2)]
+        );
+        // A gentle curve stays whole; a single point is one piece.
+        assert_eq!(
+            split_at_sharp_turns(&[(0, 0), (10, 1), (20, 3)]),
+            vec![(0, 2)]
+        );
+        assert_eq!(split_at_sharp_turns(&[(5, 5)]), vec![(0, 0)]);
+        // Repeated pixels do not hide a reversal.
+        let px = [(0, 0), (0, 50), (0, 50), (0, 0)];
+        assert_eq!(split_at_sharp_turns(&px), vec![(0, 1), (1, 3)]);
+    }
+
+    /// The Otter route's heading, which wraps through +-180 deg three
+    /// times, in a panel the size of the figure page's, in the middle of a
+    /// canvas: nothing is inked above or below the panel. (plotters joins
+    /// a thick line's segments at an uncapped inner miter; where the
+    /// heading wraps, samples closer than a pixel turn back on themselves
+    /// and the miter reached into the panels around, before the line was
+    /// cut at such turns.)
+    #[test]
+    fn a_wrapping_heading_stays_inside_its_panel() {
+        use adaptive_los_offline::{Scenario, OTTER_SCENARIO_YAML};
+        let s = Scenario::from_yaml(OTTER_SCENARIO_YAML).unwrap();
+        let mut rec = crate::plot::FigureRecorder::new(&s);
+        adaptive_los_offline::run_with(&s, |x| rec.push(x)).unwrap();
+        let d = rec.finish();
+        register_fonts().unwrap();
+        let (w, h) = (600u32, 1050u32);
+        let mut buf = vec![255u8; (w * h * 3) as usize];
+        {
+            let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+            let (_, rest) = root.split_vertically(350);
+            let (panel, _) = rest.split_vertically(350);
+            let curves = [Curve::solid("psi", &d.psi_deg, BLUE_)];
+            time_panel(&panel, "Heading", "deg", &d.t, &curves).unwrap();
+            root.present().unwrap();
+        }
+        let row_inked = |y: u32| {
+            (0..w).any(|x| {
+                let i = ((y * w + x) * 3) as usize;
+                buf[i..i + 3] != [255, 255, 255]
+            })
+        };
+        let outside: Vec<u32> = (0..h)
+            .filter(|&y| !(350..700).contains(&y) && row_inked(y))
+            .collect();
+        assert!(
+            outside.is_empty(),
+            "inked rows outside the panel: {outside:?}"
+        );
+        assert!((350..700).any(row_inked));
     }
 
     #[test]
