@@ -28,8 +28,8 @@ DEFAULT_ECHO_BIN = BIN_DIR / "examples" / "ros_echo"
 def pytest_configure(config):
     config.addinivalue_line(
         "markers",
-        "tier2: a long test (a 'never' over hundreds of trials): tests/run_all.sh runs it in "
-        "its second tier (--tier 2), on every distribution",
+        "tier2: a long test (a 'never' over hundreds of trials, a 15-minute run at 30x): "
+        "tests/run_all.sh runs it in its second tier (--tier 2), on every distribution",
     )
 
 

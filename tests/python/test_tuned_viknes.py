@@ -78,6 +78,7 @@ def viknes_run():
         session.close()
 
 
+@pytest.mark.tier2
 def test_the_viknes_on_its_tuned_gains_holds_the_line_and_finds_the_current(viknes_run):
     out = viknes_run["out"]
     te = out.latest["tracking_error"].vector
