@@ -22,6 +22,17 @@ fn tune(args: &[&str], out: &Path) -> Output {
         .unwrap()
 }
 
+/// stdout of a run that must exit 0 (else both streams in the failure).
+fn succeeded(o: &Output) -> String {
+    let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(
+        o.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    stdout
+}
+
 fn png_size(path: &Path) -> (u32, u32) {
     let img = image::open(path).unwrap();
     (img.width(), img.height())
@@ -32,12 +43,7 @@ fn the_otters_proposal_is_a_params_file_the_node_reads_and_the_check_passes() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("otter");
     let o = tune(&["--max-current", "0.5", "--runs", "8"], &out);
-    let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        o.status.success(),
-        "{stdout}\n{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    let stdout = succeeded(&o);
     assert!(
         stdout.contains("8 runs (seed 1): 100.0 % converged"),
         "{stdout}"
@@ -93,12 +99,7 @@ fn the_check_searches_a_longer_lookahead_for_the_viknes() {
         &["--vessel-file", hull, "--max-current", "1.0", "--runs", "8"],
         &out,
     );
-    let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        o.status.success(),
-        "{stdout}\n{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    let stdout = succeeded(&o);
     assert!(
         stdout.contains("the check failed with 33 m: 0 %, 50 m: 0 %"),
         "{stdout}"
