@@ -26,7 +26,7 @@
 #    Tier 2: the benches, run once as tests; the rest of Jazzy's suite (the
 #    3-minute participant churn among it); the zenoh,security build (about
 #    8 minutes more) with the ROS crate's feature unit tests and the Zenoh
-#    rclpy tests of both distributions; Kilted's long tests; the unit tests
+#    rclpy tests (Kilted's venv); Kilted's long tests; the unit tests
 #    of the patched RustDDS (crates/rustdds: upstream's 700 and those of
 #    the patches); the ROS package check (tests/colcon_package.sh: colcon
 #    build, release, no features, as a ROS user builds it); the soak
@@ -224,9 +224,9 @@ if tier 2; then
   # Zenoh: the feature build replaces tier 1's binaries (a superset).
   run_step cargo-build-zenoh none cargo build --workspace --bins --examples "${ZENOH_FEATURES[@]}"
   run_step cargo-test-zenoh cargo cargo test -p adaptive_los -p adaptive_los_ros --lib "${ZENOH_FEATURES[@]}"
-  for d in kilted jazzy; do
-    if has_distro "$d"; then pytest_suite "$d" "pytest-$d-zenoh" "$ZENOH_TESTS"; fi
-  done
+  # On Kilted: its venv has eclipse-zenoh (test_zenoh.py's independent
+  # client), Jazzy's has not.
+  if has_distro kilted; then pytest_suite kilted pytest-kilted-zenoh "$ZENOH_TESTS"; fi
   if has_distro kilted; then pytest_suite kilted pytest-kilted-long -m tier2 --ignore "$ZENOH_TESTS" "$PY"; fi
   if [[ "${RUN_ALL_PRUNE:-0}" == 1 && -d "$ROOT/target/debug" ]]; then
     log "RUN_ALL_PRUNE=1: removing target/debug"
