@@ -2,7 +2,8 @@
 # Soak test: one hour of simulated time of the closed loop over DDS with the
 # sim node's faults on (10 % drops, 20 ms latency + 0-50 ms jitter, NaN
 # bursts, a compass glitch), at time scale 100; then checks VmRSS growth of
-# both nodes and the final outputs. Not part of ./tests/run_all.sh.
+# both nodes and the final outputs. Not in the default run: the second tier
+# (./tests/run_all.sh --tier 2) runs its test.
 #
 #   ./tests/soak.sh
 #
