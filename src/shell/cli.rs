@@ -59,7 +59,8 @@ ROS arguments (after --ros-args, up to --):
   --log-config-file FILE, --log-file-name NAME
 
 Environment: ROS_DOMAIN_ID (default 0), ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST or
-ROS_LOCALHOST_ONLY=1 (loopback only), RUST_LOG (console filter); RMW_IMPLEMENTATION
+ROS_LOCALHOST_ONLY=1 (loopback only), ROS_AUTOMATIC_DISCOVERY_RANGE=OFF (no discovery at
+all), RUST_LOG (console filter); RMW_IMPLEMENTATION
 (rmw_zenoh_cpp for Zenoh, `zenoh` feature); ROS_SECURITY_ENABLE=true, ROS_SECURITY_KEYSTORE,
 ROS_SECURITY_STRATEGY=Enforce|Permissive (SROS2, `security` feature).
 ";

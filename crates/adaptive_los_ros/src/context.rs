@@ -5,9 +5,13 @@
 //! * `ROS_DOMAIN_ID`: DDS domain, default 0, valid 0..=232 (the ports of
 //!   higher domains do not fit in 16 bits).
 //! * `ROS_AUTOMATIC_DISCOVERY_RANGE`: `SUBNET` (default), `LOCALHOST`,
-//!   `OFF` or `SYSTEM_DEFAULT`. `LOCALHOST` (and `OFF`, which we cannot
-//!   express more strictly) restricts the participant to the loopback
-//!   interface.
+//!   `OFF` or `SYSTEM_DEFAULT`. `LOCALHOST` restricts the participant to
+//!   the loopback interface. `OFF`, as in ROS 2, means no automatic
+//!   discovery at all: on loopback too, the participant sends no
+//!   announcement and takes none (the patched RustDDS's
+//!   `automatic_discovery(false)`), so no other participant, on this host
+//!   or another, finds it. `ROS_STATIC_PEERS` is not supported (a WARN says
+//!   so when it is set).
 //! * `ROS_LOCALHOST_ONLY=1` (deprecated in Jazzy): the same as
 //!   `LOCALHOST`, when `ROS_AUTOMATIC_DISCOVERY_RANGE` is not set.
 //! * `ROS_SECURITY_ENABLE`, `ROS_SECURITY_STRATEGY`, `ROS_SECURITY_KEYSTORE`,
@@ -95,6 +99,9 @@ pub enum DiscoveryRange {
     Subnet,
     /// Loopback only.
     Localhost,
+    /// No automatic discovery (loopback only, and no announcements sent
+    /// or taken).
+    Off,
 }
 
 /// Context settings, normally from the environment.
@@ -120,6 +127,9 @@ impl ContextConfig {
     /// `ROS_LOCALHOST_ONLY`.
     pub fn from_env() -> Result<ContextConfig, ContextError> {
         let var = |k: &str| std::env::var(k).ok();
+        if var("ROS_STATIC_PEERS").is_some_and(|v| !v.trim().is_empty()) {
+            log::warn!("ROS_STATIC_PEERS is not supported by these nodes and is ignored");
+        }
         ContextConfig::from_vars(
             var("ROS_DOMAIN_ID").as_deref(),
             var("ROS_AUTOMATIC_DISCOVERY_RANGE").as_deref(),
@@ -168,7 +178,8 @@ impl ContextConfig {
                 }
             }
             Some("SUBNET") | Some("SYSTEM_DEFAULT") => DiscoveryRange::Subnet,
-            Some("LOCALHOST") | Some("OFF") => DiscoveryRange::Localhost,
+            Some("LOCALHOST") => DiscoveryRange::Localhost,
+            Some("OFF") => DiscoveryRange::Off,
             Some(_) => {
                 return Err(ContextError::BadDiscoveryRange {
                     value: nonempty(discovery_range).unwrap_or_default().to_string(),
@@ -180,7 +191,7 @@ impl ContextConfig {
 
     /// Loopback only?
     pub fn localhost_only(&self) -> bool {
-        self.range == DiscoveryRange::Localhost
+        matches!(self.range, DiscoveryRange::Localhost | DiscoveryRange::Off)
     }
 }
 
@@ -198,6 +209,9 @@ pub fn create_context_secured(
     let mut builder = DomainParticipantBuilder::new(config.domain_id);
     if config.localhost_only() {
         builder = builder.with_only_networks([IpAddr::V4(Ipv4Addr::LOCALHOST)]);
+    }
+    if config.range == DiscoveryRange::Off {
+        builder = builder.automatic_discovery(false);
     }
     if let Some(dir) = security {
         builder = with_security(builder, dir)?;
@@ -359,7 +373,8 @@ mod tests {
             r(Some("localhost"), None).unwrap(),
             DiscoveryRange::Localhost
         );
-        assert_eq!(r(Some("OFF"), None).unwrap(), DiscoveryRange::Localhost);
+        assert_eq!(r(Some("OFF"), None).unwrap(), DiscoveryRange::Off);
+        assert_eq!(r(Some("off"), Some("1")).unwrap(), DiscoveryRange::Off);
         assert_eq!(r(Some("SUBNET"), None).unwrap(), DiscoveryRange::Subnet);
         assert_eq!(
             r(Some("SYSTEM_DEFAULT"), None).unwrap(),

@@ -78,6 +78,9 @@ pub struct DomainParticipantBuilder {
 
   same_host_loopback: bool, // prefer loopback for same-host peers + localhost SPDP discovery peers
 
+  // PATCH(discovery-off)
+  automatic_discovery: bool,
+
   socket_receive_buffer_size: usize,
   socket_send_buffer_size: usize,
 
@@ -93,6 +96,7 @@ impl DomainParticipantBuilder {
       domain_id,
       only_networks: None,
       same_host_loopback: true,
+      automatic_discovery: true,
       socket_receive_buffer_size: Self::DEFAULT_SOCKET_RECEIVE_BUFFER_SIZE,
       socket_send_buffer_size: Self::DEFAULT_SOCKET_SEND_BUFFER_SIZE,
       #[cfg(feature = "security")]
@@ -126,6 +130,15 @@ impl DomainParticipantBuilder {
   /// `src/rtps/loopback_same_host_design.md`.
   pub fn same_host_loopback(mut self, enabled: bool) -> Self {
     self.same_host_loopback = enabled;
+    self
+  }
+
+  /// PATCH(discovery-off): with `false`, the participant neither announces
+  /// itself (no SPDP sent) nor takes the SPDP announcements of other
+  /// participants, so nothing discovers it and it discovers nothing: ROS 2's
+  /// `ROS_AUTOMATIC_DISCOVERY_RANGE=OFF`. Default `true`.
+  pub fn automatic_discovery(mut self, enabled: bool) -> Self {
+    self.automatic_discovery = enabled;
     self
   }
 
@@ -358,6 +371,7 @@ impl DomainParticipantBuilder {
     // Construct and start background thread
     let dp_clone = dp.weak_clone();
     let disc_db_clone = dp.discovery_db();
+    let automatic_discovery = self.automatic_discovery; // PATCH(discovery-off)
     let discovery_handle = thread::Builder::new()
       .name("RustDDS discovery thread".to_string())
       .spawn(move || {
@@ -373,6 +387,7 @@ impl DomainParticipantBuilder {
           discovery_waker,
           discovery_sample_receiver,
         ) {
+          discovery.automatic_discovery = automatic_discovery; // PATCH(discovery-off)
           discovery.discovery_event_loop(); // run the event loop
         }
       })?;

@@ -209,6 +209,9 @@ pub(crate) enum NormalDiscoveryPermission {
 }
 
 pub(crate) struct Discovery {
+  // PATCH(discovery-off): announce ourselves and take other participants'
+  // announcements (DomainParticipantBuilder::automatic_discovery).
+  pub(crate) automatic_discovery: bool,
   poll: Poll,
   domain_participant: DomainParticipantWeak,
   discovery_db: Arc<RwLock<DiscoveryDB>>,
@@ -655,6 +658,7 @@ impl Discovery {
     };
 
     Ok(Self {
+      automatic_discovery: true,
       poll,
       domain_participant,
       discovery_db,
@@ -1006,7 +1010,14 @@ impl Discovery {
             match ds.value {
               Sample::Value(participant_data) => {
                 debug!("spdp_receive discovered {:?}", participant_data);
-                self.process_discovered_participant_data(&participant_data);
+                // PATCH(discovery-off)
+                if self.automatic_discovery
+                  || participant_data.participant_guid.prefix == self.domain_participant.guid().prefix
+                {
+                  self.process_discovered_participant_data(&participant_data);
+                } else {
+                  debug!("spdp_receive: automatic discovery is off, participant ignored");
+                }
               }
               // Sample::Dispose means that DomainParticipant was disposed
               Sample::Dispose(participant_guid) => {
@@ -1444,6 +1455,10 @@ impl Discovery {
   }
 
   fn spdp_publish(&self, local_dp: &DomainParticipant) {
+    // PATCH(discovery-off): nothing announced, so no participant learns of us.
+    if !self.automatic_discovery {
+      return;
+    }
     // setting 5 times the duration so lease doesn't break if update fails once or
     // twice
     let data = SpdpDiscoveredParticipantData::from_local_participant(
