@@ -104,8 +104,8 @@
     # [m] range [1, 1e8]
     max_position_m: 1000000.0
     # Most waypoints of a path (waypoints and waypoints_geo together, or a
-    # nav_msgs/Path); a longer one is refused whole. At most 3500: a parameter
-    # reply above about 64 kB is never delivered. range [2, 3500]
+    # nav_msgs/Path); a longer one is refused whole. At most 3500: a DDS parameter
+    # reply above 65000 bytes is refused. range [2, 3500]
     max_waypoints: 2000
     # Longest dt the observers integrate over. [s] range [1e-3, 60]
     max_step_s: 5.0

@@ -148,12 +148,8 @@ _clients = {}
 
 
 def call_service(node, srv_type, name, request, timeout=15.0):
-    """Call a service, reusing one client per (node, name).
-
-    A brand-new client's first request can take ~3 s: it may be sent before
-    the Rust server has matched the new request writer, and Fast DDS then
-    resends only on its next heartbeat (3 s period). Reusing clients keeps
-    that to the first call of each service.
+    """Call a service, reusing one client per (node, name). (A fresh
+    client's first call is answered at once too: test_service_limits.py.)
     """
     import rclpy
 

@@ -160,6 +160,60 @@ where
     }
 }
 
+/// The largest DDS reply we send, in bytes of CDR (its 4-byte encapsulation
+/// header included). The patched RustDDS sends a service sample as one DATA
+/// up to 65343 bytes of payload, whatever the path MTU, because Fast DDS's
+/// readers never take a fragmented sample that has inline QoS, as every
+/// reply has (crates/rustdds/PATCHES.md, `unfragmented-replies`). A larger
+/// reply would stall every client of the service, so it is refused.
+pub const MAX_DDS_REPLY_BYTES: usize = 65_000;
+
+/// CDR size of `value` with its encapsulation header, as a DDS sample.
+pub fn cdr_size<T: serde::Serialize>(value: &T) -> Option<usize> {
+    struct Count(usize);
+    impl std::io::Write for Count {
+        fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+            self.0 += buf.len();
+            Ok(buf.len())
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+    let mut count = Count(0);
+    rustdds::cdr_encoding::to_writer::<_, byteorder::LittleEndian, _>(&mut count, value).ok()?;
+    Some(4 + count.0)
+}
+
+/// [`reply`], for a service whose reply grows with its request (the
+/// parameter services: one value per name asked): over DDS, a reply above
+/// [`MAX_DDS_REPLY_BYTES`] is replaced by `refusal()` (an empty list, or a
+/// failed result that says why), with a WARN naming both sizes.
+pub async fn reply_or_refuse<Req, Resp>(
+    server: &Server<Req, Resp>,
+    id: ros2_client::RmwRequestId,
+    response: Resp,
+    refusal: impl FnOnce() -> Resp,
+    fqn: &str,
+    what: &str,
+) where
+    Req: ros2_client::Message + Clone + 'static,
+    Resp: ros2_client::Message + 'static,
+{
+    let response = match (server, cdr_size(&response)) {
+        (Server::Dds(_), Some(n)) if n > MAX_DDS_REPLY_BYTES => {
+            log::warn!(
+                "{fqn}: {what}: the reply would be {n} bytes, over the {MAX_DDS_REPLY_BYTES} \
+                 a DDS reply can carry to every ROS 2 client; refused with an empty reply \
+                 (ask for fewer names per request)"
+            );
+            refusal()
+        }
+        _ => response,
+    };
+    reply(server, id, response, fqn, what).await;
+}
+
 /// Sends `response` to request `id` of `server`; a failure is logged (the
 /// client times out and may retry), never fatal. `what` names the service
 /// in the log line, under node `fqn`.
@@ -175,5 +229,44 @@ pub async fn reply<Req, Resp>(
 {
     if let Err(e) = server.respond(id, response).await {
         log::warn!("{fqn}: {what} reply: {e}");
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ros2_client::parameters::raw::ParameterValue;
+    use ros2_client::rcl_interfaces::GetParametersResponse;
+
+    fn double(v: f64) -> ParameterValue {
+        ParameterValue {
+            ptype: 3,
+            boolean_value: false,
+            int_value: 0,
+            double_value: v,
+            string_value: String::new(),
+            byte_array: vec![],
+            bool_array: vec![],
+            int_array: vec![],
+            double_array: vec![],
+            string_array: vec![],
+        }
+    }
+
+    /// A double ParameterValue is 48 bytes of CDR (type and bool, padding to
+    /// 8, int64, double, empty string, five empty sequences, padding); a
+    /// reply adds the encapsulation header and the sequence length. The
+    /// measured limit falls between 1300 values (delivered, 62 kB) and 1400
+    /// (refused, 67208 bytes: the node's WARN said so).
+    #[test]
+    fn reply_sizes_are_counted_as_the_wire_has_them() {
+        let reply = |n: usize| GetParametersResponse {
+            values: vec![double(0.5); n],
+        };
+        assert_eq!(cdr_size(&reply(0)), Some(8));
+        assert_eq!(cdr_size(&reply(2000)), Some(8 + 48 * 2000)); // 96008, as captured
+        assert!(cdr_size(&reply(1300)).is_some_and(|n| n <= MAX_DDS_REPLY_BYTES));
+        assert_eq!(cdr_size(&reply(1400)), Some(67_208));
+        const { assert!(67_208 > MAX_DDS_REPLY_BYTES) };
     }
 }

@@ -25,7 +25,7 @@ use ros2_client::rcl_interfaces::{
     SetParametersRequest, SetParametersResponse,
 };
 
-use super::endpoints::{create_server, reply};
+use super::endpoints::{create_server, reply_or_refuse};
 use super::error::RosError;
 use super::msg::time_from_secs;
 use super::qos;
@@ -371,14 +371,14 @@ impl ParamServices {
                 r = get.select_next_some() => match r {
                     Ok((id, req)) => {
                         let values = p.raw_values(&req.names);
-                        reply(&self.get, id, GetParametersResponse { values }, &fqn, "get_parameters").await;
+                        reply_or_refuse(&self.get, id, GetParametersResponse { values }, || GetParametersResponse { values: vec![] }, &fqn, "get_parameters").await;
                     }
                     Err(e) => warn("get_parameters request", &e),
                 },
                 r = get_types.select_next_some() => match r {
                     Ok((id, req)) => {
                         let values = p.type_codes(&req.names);
-                        reply(&self.get_types, id, GetParameterTypesResponse { values }, &fqn, "get_parameter_types").await;
+                        reply_or_refuse(&self.get_types, id, GetParameterTypesResponse { values }, || GetParameterTypesResponse { values: vec![] }, &fqn, "get_parameter_types").await;
                     }
                     Err(e) => warn("get_parameter_types request", &e),
                 },
@@ -389,7 +389,7 @@ impl ParamServices {
                             let change = [(raw_p.name.clone(), crate::param::from_ros(ros2_client::ParameterValue::from(raw_p.value)))];
                             result(p.set(&change, SetBy::Remote, now()))
                         }).collect();
-                        reply(&self.set, id, SetParametersResponse { results }, &fqn, "set_parameters").await;
+                        reply_or_refuse(&self.set, id, SetParametersResponse { results }, || SetParametersResponse { results: vec![] }, &fqn, "set_parameters").await;
                     }
                     Err(e) => warn("set_parameters request", &e),
                 },
@@ -399,21 +399,21 @@ impl ParamServices {
                             .map(|raw_p| (raw_p.name, crate::param::from_ros(ros2_client::ParameterValue::from(raw_p.value))))
                             .collect();
                         let r = result(p.set(&changes, SetBy::Remote, now()));
-                        reply(&self.set_atomically, id, SetParametersAtomicallyResponse { result: r }, &fqn, "set_parameters_atomically").await;
+                        reply_or_refuse(&self.set_atomically, id, SetParametersAtomicallyResponse { result: r }, || SetParametersAtomicallyResponse { result: result(Err(ParamError::Invalid("the reply is too large for DDS".into()))) }, &fqn, "set_parameters_atomically").await;
                     }
                     Err(e) => warn("set_parameters_atomically request", &e),
                 },
                 r = list.select_next_some() => match r {
                     Ok((id, req)) => {
                         let result = p.list(&req.prefixes, req.depth);
-                        reply(&self.list, id, ListParametersResponse { result }, &fqn, "list_parameters").await;
+                        reply_or_refuse(&self.list, id, ListParametersResponse { result }, || ListParametersResponse { result: ros2_client::rcl_interfaces::ListParametersResult { names: vec![], prefixes: vec![] } }, &fqn, "list_parameters").await;
                     }
                     Err(e) => warn("list_parameters request", &e),
                 },
                 r = describe.select_next_some() => match r {
                     Ok((id, req)) => {
                         let values = p.describe(&req.names);
-                        reply(&self.describe, id, DescribeParametersResponse { values }, &fqn, "describe_parameters").await;
+                        reply_or_refuse(&self.describe, id, DescribeParametersResponse { values }, || DescribeParametersResponse { values: vec![] }, &fqn, "describe_parameters").await;
                     }
                     Err(e) => warn("describe_parameters request", &e),
                 },

@@ -42,7 +42,8 @@ pub struct GuidanceConfig {
     /// Most waypoints a path may have (`waypoints` and `waypoints_geo`
     /// together, or a `nav_msgs/Path`): bounds the node's memory, and keeps
     /// the parameter services' replies, 16 bytes per waypoint, below the
-    /// about 64 kB that RustDDS 0.15 delivers as one service reply.
+    /// 65000 bytes a DDS reply may have (a larger one is refused:
+    /// `adaptive_los_ros::endpoints::MAX_DDS_REPLY_BYTES`).
     pub max_waypoints: i64,
     /// A gap between stepped position stamps longer than this re-initialises
     /// the observers (`GuidanceLaw::step_after_gap`) instead of
@@ -157,7 +158,7 @@ pub const WAYPOINTS_GEO: &str = "waypoints_geo";
 pub const DEFAULT_MAX_WAYPOINTS: i64 = 2000;
 
 /// The largest `max_waypoints`: 3500 waypoints are 56 kB of doubles in a
-/// reply, still under the 64 kB a reply may have.
+/// reply, still under the 65000 bytes a DDS reply may have.
 pub const MAX_WAYPOINTS_LIMIT: i64 = 3500;
 /// Name of the law parameter.
 pub const LAW: &str = "law";
@@ -240,7 +241,7 @@ static SPECS: &[ParamSpec<GuidanceConfig>] = &[
     Spec::double("converged_tol_m_s", "m/s", "The current estimate is converged once its uncertainty stays below this.", Range::float(1e-6, 10.0), |c| &mut c.law.converged_tol_m_s),
     Spec::double("max_relative_speed_m_s", "m/s", "Faster ur or vr readings are dropped as sensor faults.", Range::float(0.1, 100.0), |c| &mut c.law.max_relative_speed_m_s).first_of("Input checks and timing"),
     Spec::double("max_position_m", "m", "Positions (and waypoints) farther than this from the NED origin are faults.", Range::float(1.0, 1e8), |c| &mut c.max_position_m),
-    Spec::integer("max_waypoints", "Most waypoints of a path (waypoints and waypoints_geo together, or a nav_msgs/Path); a longer one is refused whole. At most 3500: a parameter reply above about 64 kB is never delivered.", Range::integer(2, MAX_WAYPOINTS_LIMIT), |c| &mut c.max_waypoints),
+    Spec::integer("max_waypoints", "Most waypoints of a path (waypoints and waypoints_geo together, or a nav_msgs/Path); a longer one is refused whole. At most 3500: a DDS parameter reply above 65000 bytes is refused.", Range::integer(2, MAX_WAYPOINTS_LIMIT), |c| &mut c.max_waypoints),
     Spec::double("max_step_s", "s", "Longest dt the observers integrate over.", Range::float(1e-3, 60.0), |c| &mut c.law.max_step_s),
     Spec::double("reset_after_s", "s", "A longer gap between steps re-initialises the observers (current kept); also the stamp-glitch threshold; <= max_step_s.", Range::float(1e-3, 60.0), |c| &mut c.reset_after_s),
     Spec::double("input_timeout_s", "s", "Older heading, velocity or position stop the references; a stamp this far back means the source restarted.", Range::float(1e-3, 3600.0), |c| &mut c.input_timeout_s),

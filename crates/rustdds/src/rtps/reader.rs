@@ -1421,6 +1421,7 @@ impl Reader {
 
   // An ACKNACK without the final flag requests an immediate HEARTBEAT from the
   // writer.
+  //
   fn send_preemptive_acknack_to(&self, writer_proxy: &mut RtpsWriterProxy) {
     let flags = BitFlags::<ACKNACK_Flags>::from_flag(ACKNACK_Flags::Endianness);
     let acknack_count = writer_proxy.next_ack_nack_sequence_number();
@@ -1431,12 +1432,7 @@ impl Reader {
     } = writer_proxy;
     self.send_acknack_to(
       flags,
-      AckNack {
-        reader_id: self.entity_id(),
-        writer_id: remote_writer_guid.entity_id,
-        reader_sn_state: SequenceNumberSet::new_empty(SequenceNumber::new(1)),
-        count: acknack_count,
-      },
+      preemptive_acknack(self.entity_id(), remote_writer_guid.entity_id, acknack_count),
       InfoDestination {
         guid_prefix: remote_writer_guid.prefix,
       },
@@ -1458,6 +1454,23 @@ impl Reader {
     })
   }
 } // impl Reader
+
+// PATCH(preemptive-acknack-base-zero): the preemptive ACKNACK's set is empty
+// and based at 0, as Fast DDS's own readers send it. Fast DDS takes only that
+// form for a preemptive ACKNACK and answers it with a HEARTBEAT at once. An
+// empty set based at 1 reads there as "acked before 1, nothing missing", and
+// the writer only restarts its periodic heartbeat timer (3 s): a request that
+// reached us before we matched its writer (a new rclpy service client's first
+// call) waited those 3 s. RustDDS's own writers accept a base of 0 (see
+// `Writer::handle_ack_nack`).
+fn preemptive_acknack(reader_id: EntityId, writer_id: EntityId, count: i32) -> AckNack {
+  AckNack {
+    reader_id,
+    writer_id,
+    reader_sn_state: SequenceNumberSet::new_empty(SequenceNumber::new(0)),
+    count,
+  }
+}
 
 impl HasQoSPolicy for Reader {
   fn qos(&self) -> QosPolicies {
@@ -1494,6 +1507,15 @@ mod tests {
     QosPolicyBuilder,
   };
   use super::*;
+
+  // PATCH(preemptive-acknack-base-zero)
+  #[test]
+  fn preemptive_acknack_is_an_empty_set_based_at_zero() {
+    let an = preemptive_acknack(EntityId::UNKNOWN, EntityId::UNKNOWN, 7);
+    assert_eq!(an.reader_sn_state.base(), SequenceNumber::new(0));
+    assert_eq!(an.reader_sn_state.iter().count(), 0);
+    assert_eq!(an.count, 7);
+  }
 
   #[test]
   fn reader_sends_notification_when_receiving_data() {

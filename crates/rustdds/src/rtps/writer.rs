@@ -606,6 +606,29 @@ impl Writer {
       .saturating_sub(DATA_SUBMESSAGE_OVERHEAD)
   }
 
+  // PATCH(unfragmented-replies): a sample that carries a related sample
+  // identity (a ROS 2 service request or reply) goes out as one DATA up to
+  // the largest UDP datagram, whatever the path MTU; IP fragments it where
+  // the MTU is smaller, as Fast DDS does with its own samples (its UDP
+  // transport sends up to 65500 bytes per datagram). Fast DDS 2.14 and 3.2
+  // readers never take a DATA_FRAG that has inline QoS: they NACK the sample
+  // for ever, and since a reply writer serves every client of the service,
+  // each client matched at the time then waits behind it. With a 1500-byte
+  // MTU that was any reply over 1.4 kB (`describe_parameters` of a few
+  // parameters). Larger samples are still fragmented.
+  fn max_unfragmented_payload_for(
+    &self,
+    cache_change: &CacheChange,
+    target_reader_opt: Option<&RtpsReaderProxy>,
+  ) -> usize {
+    let per_peer = self.max_unfragmented_serialized_payload(target_reader_opt);
+    if cache_change.write_options.related_sample_identity().is_some() {
+      per_peer.max(MAX_UNFRAGMENTED_RELATED_SAMPLE_PAYLOAD)
+    } else {
+      per_peer
+    }
+  }
+
   fn num_frags_and_frag_size(&self, payload_size: usize) -> (u32, u16) {
     let fragment_size = FRAGMENT_SIZE as u32;
     let data_size = payload_size as u32; // TODO: overflow check
@@ -1492,7 +1515,7 @@ impl Writer {
         continue;
       };
       let payload_size = cc.data_value.payload_size();
-      if !coalesce || payload_size > self.max_unfragmented_serialized_payload(Some(reader_proxy)) {
+      if !coalesce || payload_size > self.max_unfragmented_payload_for(&cc, Some(reader_proxy)) {
         // Keep the order: whatever is packed so far goes first.
         self.flush_repair_datagram(&mut datagram, reader_proxy);
         ts_active = false;
@@ -2243,6 +2266,17 @@ impl HasQoSPolicy for Writer {
 // causes earlier fragmentation (safe), never datagram overflow.
 const DATA_SUBMESSAGE_OVERHEAD: usize = 48;
 
+// PATCH(unfragmented-replies): the largest payload of a sample with a related
+// sample identity sent as one DATA: the largest UDP payload (65507 bytes, IPv4)
+// less the RTPS header, a HEARTBEAT, the DATA overhead and the two related
+// sample identity parameters of its inline QoS (2 x 28 bytes and a sentinel,
+// rounded up).
+pub const MAX_UNFRAGMENTED_RELATED_SAMPLE_PAYLOAD: usize = 65507
+  - 20
+  - HEARTBEAT_SUBMESSAGE_SERIALIZED_SIZE
+  - DATA_SUBMESSAGE_OVERHEAD
+  - 64;
+
 // An invalidating INFO_TS is a bare submessage header.
 const SUBMESSAGE_INFO_TS_INVALIDATE_SIZE: usize = 4;
 
@@ -2330,7 +2364,7 @@ impl<'a> FragmentationIter<'a> {
 
     let data_size = cache_change.data_value.payload_size();
     let fragmentation_needed =
-      data_size > writer.max_unfragmented_serialized_payload(target_reader_opt);
+      data_size > writer.max_unfragmented_payload_for(cache_change, target_reader_opt);
 
     let state = if fragmentation_needed {
       let fragmented = match cursor {
@@ -2946,6 +2980,43 @@ mod tests {
         self.writer.handle_timed_event(event);
         before - self.unsent()
       }
+    }
+
+    // PATCH(unfragmented-replies): a service sample (one with a related
+    // sample identity) is not fragmented below one UDP datagram, whatever the
+    // reader's path MTU; other samples are, at the reader's budget.
+    #[test]
+    fn service_samples_are_unfragmented_up_to_one_datagram() {
+      use crate::{
+        dds::with_key::datawriter::WriteOptionsBuilder, structure::cache_change::CacheChange,
+        structure::rpc::SampleIdentity,
+      };
+      let f = Fixture::user(1, 8, None);
+      let proxy = f.reader_proxy();
+      // No locator: the reader has the fallback (1500-byte MTU) budget.
+      assert_eq!(proxy.max_datagram_payload(), FALLBACK_MAX_AGGREGATED_DATAGRAM_SIZE);
+      let change = |options: WriteOptions| {
+        CacheChange::new(
+          f.writer.my_guid,
+          SequenceNumber::new(1),
+          options,
+          DDSData::new(SerializedPayload::new(RepresentationIdentifier::CDR_LE, vec![0; 8])),
+        )
+      };
+      let topic_sample = change(WriteOptions::default());
+      let reply = change(
+        WriteOptionsBuilder::new()
+          .related_sample_identity(SampleIdentity {
+            writer_guid: f.reader_guid,
+            sequence_number: SequenceNumber::new(7),
+          })
+          .build(),
+      );
+      let topic_limit = f.writer.max_unfragmented_payload_for(&topic_sample, Some(proxy));
+      let reply_limit = f.writer.max_unfragmented_payload_for(&reply, Some(proxy));
+      assert!(topic_limit < FALLBACK_MAX_AGGREGATED_DATAGRAM_SIZE, "{topic_limit}");
+      assert_eq!(reply_limit, MAX_UNFRAGMENTED_RELATED_SAMPLE_PAYLOAD);
+      assert_eq!(MAX_UNFRAGMENTED_RELATED_SAMPLE_PAYLOAD, 65343);
     }
 
     // Built-in and user Writers alike answer an ACKNACK only after
