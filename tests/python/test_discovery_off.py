@@ -8,10 +8,8 @@ with LOCALHOST is found (the control, in the same domain, after it).
 
 import time
 
-import pytest
-
 from conftest import RustNode
-from node_harness import GUIDANCE_NODE, UP_PATTERN, guidance_bin, node_env, paper_params_for_any_node
+from node_harness import GUIDANCE_NODE, UP_PATTERN, RosSession, guidance_bin, node_env, paper_params_for_any_node
 
 DOMAIN = 75
 LOOK_S = 5.0
@@ -29,22 +27,16 @@ def _guidance(range_value):
 def _look(seconds):
     """What a fresh rclpy participant (LOCALHOST) finds within `seconds`:
     (node names, whether set_parameters is available, set result or None)."""
-    import rclpy
     from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
     from rcl_interfaces.srv import SetParameters
-    from rclpy.executors import SingleThreadedExecutor
 
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=DOMAIN)
+    s = RosSession(DOMAIN, "discovery_probe")
     try:
-        node = rclpy.create_node("discovery_probe", context=context)
-        executor = SingleThreadedExecutor(context=context)
-        executor.add_node(node)
-        client = node.create_client(SetParameters, f"{GUIDANCE_NODE}/set_parameters")
+        client = s.node.create_client(SetParameters, f"{GUIDANCE_NODE}/set_parameters")
         deadline = time.monotonic() + seconds
         while time.monotonic() < deadline and not client.service_is_ready():
-            executor.spin_once(timeout_sec=0.05)
-        names = {f"{ns.rstrip('/')}/{n}" for n, ns in node.get_node_names_and_namespaces()}
+            s.spin_once(0.05)
+        names = {f"{ns.rstrip('/')}/{n}" for n, ns in s.node.get_node_names_and_namespaces()}
         ready = client.service_is_ready()
         result = None
         if ready:
@@ -56,13 +48,11 @@ def _look(seconds):
                 )
             ]
             future = client.call_async(req)
-            executor.spin_until_future_complete(future, timeout_sec=5.0)
+            s.executor.spin_until_future_complete(future, timeout_sec=5.0)
             result = future.result().results[0].successful if future.done() else None
-        executor.shutdown()
-        node.destroy_node()
         return names, ready, result
     finally:
-        rclpy.shutdown(context=context)
+        s.close()
 
 
 def test_off_keeps_a_local_participant_from_discovering_the_node():

@@ -26,7 +26,7 @@ import time
 
 import pytest
 
-from node_harness import GUIDANCE_NODE, start_guidance
+from node_harness import GUIDANCE_NODE, RosSession, start_guidance
 
 DOMAIN = 74
 FIRST_CALL_LIMIT_S = 0.5
@@ -57,67 +57,54 @@ def guidance():
 
 
 def test_a_fresh_clients_first_call_is_answered_at_once(guidance):
-    import rclpy
     from rcl_interfaces.srv import GetParameters
-    from rclpy.executors import SingleThreadedExecutor
 
     times = []
     for i in range(20):
-        context = rclpy.Context()
-        rclpy.init(context=context, domain_id=DOMAIN)
+        s = RosSession(DOMAIN, f"fresh_param_client_{i}")
         try:
-            node = rclpy.create_node(f"fresh_param_client_{i}", context=context)
-            executor = SingleThreadedExecutor(context=context)
-            executor.add_node(node)
-            client = node.create_client(GetParameters, f"{GUIDANCE_NODE}/get_parameters")
+            client = s.node.create_client(GetParameters, f"{GUIDANCE_NODE}/get_parameters")
             # Send the moment the service is seen: the request then reaches
             # the node before it has matched the new request writer.
             deadline = time.monotonic() + 10.0
             while not client.service_is_ready():
                 assert time.monotonic() < deadline, "get_parameters never seen"
                 time.sleep(0.001)
-            elapsed, n = _call(executor, client, ["kx"], timeout=5.0)
+            elapsed, n = _call(s.executor, client, ["kx"], timeout=5.0)
             assert n == 1, f"client {i}: no answer within 5 s"
             times.append(elapsed)
-            executor.shutdown()
-            node.destroy_node()
         finally:
-            rclpy.shutdown(context=context)
+            s.close()
     print(f"first calls: max {max(times) * 1e3:.1f} ms, median {sorted(times)[10] * 1e3:.1f} ms")
     assert max(times) < FIRST_CALL_LIMIT_S, [round(t, 3) for t in times]
 
 
-def test_a_reply_too_large_for_dds_is_refused_and_blocks_no_one(guidance):
-    import rclpy
+def _clients(s, n):
+    """`n` get_parameters clients on session `s`, each seen the service."""
     from rcl_interfaces.srv import GetParameters
-    from rclpy.executors import SingleThreadedExecutor
 
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=DOMAIN)
+    clients = [s.node.create_client(GetParameters, f"{GUIDANCE_NODE}/get_parameters") for _ in range(n)]
+    for c in clients:
+        assert c.wait_for_service(timeout_sec=10.0)
+    return clients
+
+
+def test_a_reply_too_large_for_dds_is_refused_and_blocks_no_one(guidance):
+    s = RosSession(DOMAIN, "large_reply_client")
     try:
-        node = rclpy.create_node("large_reply_client", context=context)
-        executor = SingleThreadedExecutor(context=context)
-        executor.add_node(node)
-        name = f"{GUIDANCE_NODE}/get_parameters"
-        others = [node.create_client(GetParameters, name) for _ in range(3)]
-        big = node.create_client(GetParameters, name)
-        for c in [*others, big]:
-            assert c.wait_for_service(timeout_sec=10.0)
+        *others, big = _clients(s, 4)
         for c in others:
-            assert _call(executor, c, ["kx"], timeout=5.0)[1] == 1
+            assert _call(s.executor, c, ["kx"], timeout=5.0)[1] == 1
 
-        # 2000 values: about 96 kB of CDR, over one UDP datagram.
-        elapsed, n = _call(executor, big, ["kx"] * 2000, timeout=8.0)
+        # 2000 values: 96008 bytes of CDR, over one UDP datagram.
+        elapsed, n = _call(s.executor, big, ["kx"] * 2000, timeout=8.0)
         assert n == 0, f"expected the empty refusal within 8 s, got {n} after {elapsed:.1f} s"
         for i, c in enumerate([*others, big]):
-            elapsed, n = _call(executor, c, ["kx"], timeout=5.0)
-            assert n == 1, f"client {i} not answered after the large request"
+            assert _call(s.executor, c, ["kx"], timeout=5.0)[1] == 1, f"client {i} not answered after it"
         # Under the limit, a large reply is delivered: 1300 values, 62 kB.
-        assert _call(executor, big, ["kx"] * 1300, timeout=8.0)[1] == 1300
-        executor.shutdown()
-        node.destroy_node()
+        assert _call(s.executor, big, ["kx"] * 1300, timeout=8.0)[1] == 1300
     finally:
-        rclpy.shutdown(context=context)
+        s.close()
     out = guidance.output()
     assert "get_parameters: the reply would be" in out and "refused with an empty reply" in out, out[-2000:]
 
@@ -125,28 +112,18 @@ def test_a_reply_too_large_for_dds_is_refused_and_blocks_no_one(guidance):
 def _mtu_1500_probe():
     """Run inside a nested network namespace whose loopback has a 1500-byte
     MTU: start the node, ask for 1000 values (48 kB) and print the result."""
-    import rclpy
-    from rcl_interfaces.srv import GetParameters
-    from rclpy.executors import SingleThreadedExecutor
-
     g = start_guidance(DOMAIN)
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=DOMAIN)
+    s = RosSession(DOMAIN, "mtu_client")
     try:
-        node = rclpy.create_node("mtu_client", context=context)
-        executor = SingleThreadedExecutor(context=context)
-        executor.add_node(node)
-        a = node.create_client(GetParameters, f"{GUIDANCE_NODE}/get_parameters")
-        b = node.create_client(GetParameters, f"{GUIDANCE_NODE}/get_parameters")
-        assert a.wait_for_service(timeout_sec=10.0) and b.wait_for_service(timeout_sec=10.0)
+        a, b = _clients(s, 2)
         results = [
-            _call(executor, a, ["kx"], 5.0)[1],
-            _call(executor, b, ["kx"] * 1000, 8.0)[1],
-            _call(executor, a, ["kx"], 5.0)[1],
+            _call(s.executor, a, ["kx"], 5.0)[1],
+            _call(s.executor, b, ["kx"] * 1000, 8.0)[1],
+            _call(s.executor, a, ["kx"], 5.0)[1],
         ]
         print("RESULTS", *results, flush=True)
     finally:
-        rclpy.shutdown(context=context)
+        s.close()
         g.stop()
 
 
