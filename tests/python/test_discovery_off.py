@@ -11,7 +11,7 @@ import time
 from conftest import RustNode
 from node_harness import GUIDANCE_NODE, UP_PATTERN, RosSession, guidance_bin, node_env, paper_params_for_any_node
 
-DOMAIN = 75
+DOMAIN = 76
 LOOK_S = 5.0
 
 
