@@ -200,8 +200,13 @@ pub async fn reply_or_refuse<Req, Resp>(
     Req: ros2_client::Message + Clone + 'static,
     Resp: ros2_client::Message + 'static,
 {
-    let response = match (server, cdr_size(&response)) {
-        (Server::Dds(_), Some(n)) if n > MAX_DDS_REPLY_BYTES => {
+    let too_large = match server {
+        Server::Dds(_) => cdr_size(&response).filter(|n| *n > MAX_DDS_REPLY_BYTES),
+        #[cfg(feature = "zenoh")]
+        Server::Zenoh(_) => None,
+    };
+    let response = match too_large {
+        Some(n) => {
             log::warn!(
                 "{fqn}: {what}: the reply would be {n} bytes, over the {MAX_DDS_REPLY_BYTES} \
                  a DDS reply can carry to every ROS 2 client; refused with an empty reply \
@@ -209,7 +214,7 @@ pub async fn reply_or_refuse<Req, Resp>(
             );
             refusal()
         }
-        _ => response,
+        None => response,
     };
     reply(server, id, response, fqn, what).await;
 }

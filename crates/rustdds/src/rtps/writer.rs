@@ -2271,7 +2271,7 @@ const DATA_SUBMESSAGE_OVERHEAD: usize = 48;
 // less the RTPS header, a HEARTBEAT, the DATA overhead and the two related
 // sample identity parameters of its inline QoS (2 x 28 bytes and a sentinel,
 // rounded up).
-pub const MAX_UNFRAGMENTED_RELATED_SAMPLE_PAYLOAD: usize = 65507
+const MAX_UNFRAGMENTED_RELATED_SAMPLE_PAYLOAD: usize = 65507
   - 20
   - HEARTBEAT_SUBMESSAGE_SERIALIZED_SIZE
   - DATA_SUBMESSAGE_OVERHEAD
