@@ -79,13 +79,73 @@ lazy_static::lazy_static! {
   };
 }
 
+// PATCH(type-hash-registry): the hashes an application computed from its
+// own type descriptions, by DDS type name. They take precedence over the
+// built-in tables. The values are leaked so that lookups stay `&'static`:
+// one string per type registered, whatever the number of calls.
+lazy_static::lazy_static! {
+  static ref REGISTERED_HASHES: std::sync::RwLock<std::collections::HashMap<String, &'static str>> =
+    std::sync::RwLock::new(std::collections::HashMap::new());
+}
+
+/// PATCH(type-hash-registry): why [`register_type_hash`] refused a hash.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct InvalidTypeHash(pub String);
+
+impl std::fmt::Display for InvalidTypeHash {
+  fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+    write!(
+      f,
+      "not a REP-2016 type hash (RIHS01_ and 64 lowercase hex digits): {:?}",
+      self.0
+    )
+  }
+}
+
+impl std::error::Error for InvalidTypeHash {}
+
+/// PATCH(type-hash-registry): declare the REP-2016 hash (`RIHS01_` + 64
+/// lowercase hex digits) of a DDS-form type name
+/// (`geometry_msgs::msg::dds_::PointStamped_`, or `..::srv::dds_::Name_` for
+/// a service), for every entity created after the call: publishers' and
+/// clients' keys, servers' queryables and all liveliness tokens. Without
+/// it a type outside the built-in tables gets [`PLACEHOLDER_HASH`], which
+/// a C++ `rmw_zenoh` peer never matches. Registering the same hash again
+/// is a no-op; a different one replaces it.
+pub fn register_type_hash(dds_type_name: &str, rihs01: &str) -> Result<(), InvalidTypeHash> {
+  let digits = rihs01.strip_prefix("RIHS01_").unwrap_or("");
+  let well_formed =
+    digits.len() == 64 && digits.bytes().all(|b| b.is_ascii_digit() || (b'a'..=b'f').contains(&b));
+  if !well_formed {
+    return Err(InvalidTypeHash(rihs01.to_string()));
+  }
+  let mut table = REGISTERED_HASHES
+    .write()
+    .unwrap_or_else(std::sync::PoisonError::into_inner);
+  if table.get(dds_type_name) != Some(&rihs01) {
+    table.insert(
+      dds_type_name.to_string(),
+      Box::leak(rihs01.to_string().into_boxed_str()),
+    );
+  }
+  Ok(())
+}
+
 /// Look up the REP-2016 type hash for a DDS-form type name
 /// (e.g. `std_msgs::msg::dds_::String_`).
 ///
-/// Covers the hard-coded interop types plus the computed `std_msgs` scalar
+/// Covers the hashes given to [`register_type_hash`] (PATCH(type-hash-registry)),
+/// the hard-coded interop types and the computed `std_msgs` scalar
 /// messages ([`STD_MSGS_SCALAR_HASHES`]). Returns `None` for anything else;
 /// callers then fall back to a wildcard/placeholder for the send direction.
 pub fn known_type_hash(dds_type_name: &str) -> Option<&'static str> {
+  if let Some(&hash) = REGISTERED_HASHES
+    .read()
+    .unwrap_or_else(std::sync::PoisonError::into_inner)
+    .get(dds_type_name)
+  {
+    return Some(hash);
+  }
   if dds_type_name == "std_msgs::msg::dds_::String_" {
     return Some("RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18");
   }
@@ -122,6 +182,25 @@ mod tests {
       known_type_hash("example_interfaces::srv::dds_::AddTwoInts_"),
       Some("RIHS01_e118de6bf5eeb66a2491b5bda11202e7b68f198d6f67922cf30364858239c81a")
     );
+  }
+
+  // PATCH(type-hash-registry)
+  #[test]
+  fn registered_hashes_are_used_and_checked() {
+    let dds = "registry_test_msgs::msg::dds_::Probe_";
+    let hash = "RIHS01_0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef";
+    assert_eq!(known_type_hash(dds), None);
+    register_type_hash(dds, hash).unwrap();
+    assert_eq!(sender_hash(dds), hash);
+    register_type_hash(dds, hash).unwrap();
+    let other = hash.replace("0123", "4567");
+    register_type_hash(dds, &other).unwrap();
+    assert_eq!(known_type_hash(dds), Some(other.as_str()));
+    for bad in ["", "RIHS01_", "RIHS02_0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef",
+      "RIHS01_0123456789ABCDEF0123456789abcdef0123456789abcdef0123456789abcdef", &hash[..70]] {
+      assert_eq!(register_type_hash(dds, bad), Err(InvalidTypeHash(bad.to_string())));
+    }
+    assert_eq!(known_type_hash(dds), Some(other.as_str()));
   }
 
   #[test]
