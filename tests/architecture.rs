@@ -427,14 +427,22 @@ fn the_core_crate_depends_on_math_only() {
     }
 }
 
+/// In a patched copy of a dependency (`crates/rustdds`, `crates/ros2-client`).
+fn is_upstream(f: &Path) -> bool {
+    ["crates/rustdds", "crates/ros2-client"]
+        .iter()
+        .any(|d| f.starts_with(Path::new(ROOT).join(d)))
+}
+
 #[test]
 fn no_rust_file_is_longer_than_700_lines() {
     let mut files = Vec::new();
     for dir in ["src", "crates", "tests", "benches", "examples"] {
         rust_files(&Path::new(ROOT).join(dir), &mut files);
     }
-    // The patched RustDDS is upstream's code, in upstream's layout.
-    files.retain(|f| !f.starts_with(Path::new(ROOT).join("crates/rustdds")));
+    // The patched RustDDS and ros2-client are upstream's code, in
+    // upstream's layout.
+    files.retain(|f| !is_upstream(f));
     assert!(files.len() > 40);
     let long: Vec<String> = files
         .iter()
@@ -473,7 +481,7 @@ fn only_the_middleware_seam_names_a_backend() {
     let mut files = Vec::new();
     rust_files(&Path::new(ROOT).join("src"), &mut files);
     rust_files(&Path::new(ROOT).join("crates"), &mut files);
-    files.retain(|f| !f.starts_with(Path::new(ROOT).join("crates/rustdds")));
+    files.retain(|f| !is_upstream(f));
     let mut problems = Vec::new();
     for f in &files {
         let rel = f

@@ -494,6 +494,13 @@ impl adaptive_los_ros::RosMessage for TruncatedFloat64 {
     const NAME: &'static str = "Float64";
 }
 impl ros2_client::Message for TruncatedFloat64 {}
+/// What it really is (its type hash matters on Zenoh only).
+impl adaptive_los_ros::type_description::Described for TruncatedFloat64 {
+    const TYPE_NAME: &'static str = "std_msgs/msg/Float64";
+    fn fields() -> Vec<adaptive_los_ros::type_description::Field> {
+        adaptive_los_ros::fields![byte: adaptive_los_ros::type_description::type_id::UINT8]
+    }
+}
 
 /// Restarts over DDS (Section VI at 20x): a new guidance node started
 /// mid-run re-converges; a restarted sim (time back to 0) is detected

@@ -22,7 +22,6 @@ use adaptive_los_ros::msg::{
 use adaptive_los_ros::{qos, NodeBuilder, RosArgs, RosMessage, RosNode};
 use adaptive_los_ros::{Publisher, Subscription};
 use futures::StreamExt;
-use serde::{Deserialize, Serialize};
 
 /// True inside `tests/run_all.sh`'s (or `private-net`'s) namespace; prints
 /// why a test is skipped otherwise.
@@ -204,23 +203,7 @@ pub const UP: &str = " up: ";
 
 // ----------------------------------------------------------------- monitor
 
-/// `rcl_interfaces/msg/Log`, as `/rosout` carries it.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct RosoutLog {
-    pub stamp: Time,
-    pub level: u8,
-    pub name: String,
-    pub msg: String,
-    pub file: String,
-    pub function: String,
-    pub line: u32,
-}
-
-impl RosMessage for RosoutLog {
-    const PACKAGE: &'static str = "rcl_interfaces";
-    const NAME: &'static str = "Log";
-}
-impl ros2_client::Message for RosoutLog {}
+pub use adaptive_los_ros::msg::RosoutLog;
 
 /// One `/diagnostics` status of the guidance node.
 #[derive(Debug, Clone)]

@@ -276,8 +276,16 @@ fn new_node(context: &Context, name: NodeName, enable_rosout: bool) -> Result<No
             let rosout = if enable_rosout {
                 let qos = super::qos::rosout();
                 let name = ros2_client::Name::parse("/rosout").map_err(BackendError::from)?;
-                let log_type = ros2_client::MessageTypeName::new("rcl_interfaces", "Log");
-                let topic = node.create_topic(&name, log_type, &qos);
+                use super::msg::{RosMessage, RosoutLog};
+                ros2_client::zenoh::register_type_hash(
+                    &RosoutLog::type_name().dds_msg_type(),
+                    &RosoutLog::type_hash(),
+                )
+                .map_err(|e| RosError::TypeHash {
+                    type_name: RosoutLog::ros_type_string(),
+                    reason: e.to_string(),
+                })?;
+                let topic = node.create_topic(&name, RosoutLog::type_name(), &qos);
                 Some(node.create_publisher(&topic, Some(qos)).map_err(|source| {
                     RosError::Create {
                         what: "/rosout writer".to_string(),

@@ -4,6 +4,8 @@
 
 use ros2_client::{Name, ServiceTypeName};
 
+use super::type_description::ServiceType;
+
 use super::error::RosError;
 use super::middleware::{Context, Node, Publisher, Server, Subscription};
 use super::msg::RosMessage;
@@ -42,6 +44,7 @@ pub fn create_subscription<M: RosMessage>(
         }
         #[cfg(feature = "zenoh")]
         Node::Zenoh(z) => {
+            register_type_hash(&M::type_name().dds_msg_type(), &M::type_hash())?;
             let t = z.node.create_topic(&name, M::type_name(), &qos);
             z.node
                 .create_subscription::<M>(&t, Some(qos))
@@ -98,6 +101,7 @@ pub fn create_publisher<M: RosMessage>(
         }
         #[cfg(feature = "zenoh")]
         (Context::Zenoh(_), Node::Zenoh(z)) => {
+            register_type_hash(&M::type_name().dds_msg_type(), &M::type_hash())?;
             let t = z.node.create_topic(&ros_name(topic)?, M::type_name(), &qos);
             z.node
                 .create_publisher::<M>(&t, Some(qos))
@@ -111,9 +115,22 @@ pub fn create_publisher<M: RosMessage>(
     }
 }
 
-/// A server of `package/srv/type_name` named `service` under the node
-/// `fqn` (`/vessel/los_guidance/get_state`): on DDS with the request/reply
-/// mapping rclpy and rclcpp use on Fast DDS, on Zenoh a queryable.
+/// Tells ros2-client's Zenoh backend the REP-2016 hash of a type (the
+/// patched copy's `type-hash-registry`), for the keys and liveliness
+/// tokens of the entity about to be made: a C++ rmw_zenoh peer matches
+/// only the exact hash.
+#[cfg(feature = "zenoh")]
+fn register_type_hash(dds_type_name: &str, rihs01: &str) -> Result<(), RosError> {
+    ros2_client::zenoh::register_type_hash(dds_type_name, rihs01).map_err(|e| RosError::TypeHash {
+        type_name: dds_type_name.to_string(),
+        reason: e.to_string(),
+    })
+}
+
+/// A server of `service_type` named `service` under the node `fqn`
+/// (`/vessel/los_guidance/get_state`): on DDS with the request/reply
+/// mapping rclpy and rclcpp use on Fast DDS, on Zenoh a queryable under
+/// the type's REP-2016 hash.
 ///
 /// # Errors
 /// The name is invalid or the entities cannot be created.
@@ -121,8 +138,7 @@ pub fn create_server<Req, Resp>(
     node: &mut Node,
     fqn: &str,
     service: &str,
-    package: &str,
-    type_name: &str,
+    service_type: &ServiceType,
 ) -> Result<Server<Req, Resp>, RosError>
 where
     Req: ros2_client::Message + Clone + 'static,
@@ -135,7 +151,7 @@ where
             reason: e.to_string(),
         })
     })?;
-    let type_name = ServiceTypeName::new(package, type_name);
+    let type_name = ServiceTypeName::new(service_type.package, service_type.name);
     let create_error = |source| RosError::Create {
         what: format!("service {fqn}/{service}"),
         source,
@@ -152,11 +168,16 @@ where
             .map(Server::Dds)
             .map_err(create_error),
         #[cfg(feature = "zenoh")]
-        Node::Zenoh(z) => z
-            .node
-            .create_server(&name, &type_name)
-            .map(Server::Zenoh)
-            .map_err(create_error),
+        Node::Zenoh(z) => {
+            register_type_hash(
+                &service_type.dds_type_name(),
+                &service_type.description().rihs01(),
+            )?;
+            z.node
+                .create_server(&name, &type_name)
+                .map(Server::Zenoh)
+                .map_err(create_error)
+        }
     }
 }
 

@@ -42,6 +42,15 @@ pub enum RosError {
         /// What was being created.
         what: String,
     },
+    /// A type's REP-2016 hash was refused by ros2-client's Zenoh backend
+    /// (a bug of its description).
+    #[error("type hash of {type_name}: {reason}")]
+    TypeHash {
+        /// DDS type name.
+        type_name: String,
+        /// Why.
+        reason: String,
+    },
     /// A parameter value is unacceptable (wrong type, rejected by the
     /// validator, missing).
     #[error("parameter {name:?}: {reason}")]

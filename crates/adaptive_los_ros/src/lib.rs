@@ -56,6 +56,7 @@ pub mod params_file;
 pub mod qos;
 pub mod security;
 pub mod shutdown;
+pub mod type_description;
 pub mod watchdog;
 #[cfg(feature = "zenoh")]
 pub mod zenoh_session;

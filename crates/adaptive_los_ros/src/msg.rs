@@ -10,8 +10,13 @@ use serde::{de::DeserializeOwned, Deserialize, Serialize};
 pub use ros2_client::builtin_interfaces::Time;
 use ros2_client::MessageTypeName;
 
-/// A message type with its ROS name (`package/msg/Name`).
-pub trait RosMessage: Serialize + DeserializeOwned + Clone + Send + Sync + 'static {
+use crate::type_description::{Described, TypeDescription};
+
+/// A message type with its ROS name (`package/msg/Name`) and its REP-2016
+/// description ([`Described`]), from which its type hash is computed.
+pub trait RosMessage:
+    Serialize + DeserializeOwned + Clone + Send + Sync + Described + 'static
+{
     /// ROS package, e.g. `"std_msgs"`.
     const PACKAGE: &'static str;
     /// Type name, e.g. `"Float64"`.
@@ -26,15 +31,37 @@ pub trait RosMessage: Serialize + DeserializeOwned + Clone + Send + Sync + 'stat
     fn ros_type_string() -> String {
         format!("{}/msg/{}", Self::PACKAGE, Self::NAME)
     }
+
+    /// The REP-2016 type hash (`RIHS01_…`), from the description.
+    fn type_hash() -> String {
+        TypeDescription::of::<Self>().rihs01()
+    }
 }
 
+/// A message: its package, name and fields in `.msg` order (`name: type`,
+/// [`fields!`](crate::fields)).
 macro_rules! ros_message {
-    ($ty:ty, $pkg:literal, $name:literal) => {
-        impl RosMessage for $ty {
+    ($ty:ty, $pkg:literal, $name:literal, [$($fields:tt)*]) => {
+        impl $crate::msg::RosMessage for $ty {
             const PACKAGE: &'static str = $pkg;
             const NAME: &'static str = $name;
         }
         impl ros2_client::Message for $ty {}
+        described!($ty, concat!($pkg, "/msg/", $name), [$($fields)*]);
+    };
+}
+
+/// A [`Described`] type, for a type that is not a [`RosMessage`] of ours.
+macro_rules! described {
+    ($ty:ty, $type_name:expr, [$($fields:tt)*]) => {
+        impl $crate::type_description::Described for $ty {
+            const TYPE_NAME: &'static str = $type_name;
+            #[allow(unused_imports)]
+            fn fields() -> Vec<$crate::type_description::Field> {
+                use $crate::type_description::{base, nested, type_id::*};
+                $crate::fields![$($fields)*]
+            }
+        }
     };
 }
 
@@ -47,6 +74,9 @@ impl RosMessage for Time {
     const PACKAGE: &'static str = "builtin_interfaces";
     const NAME: &'static str = "Time";
 }
+
+mod rcl;
+pub use rcl::{srv, RosoutLog};
 
 /// Seconds (as `f64`) of a [`Time`].
 pub fn time_to_secs(t: &Time) -> f64 {
@@ -78,7 +108,7 @@ pub struct Float64 {
     /// The value.
     pub data: f64,
 }
-ros_message!(Float64, "std_msgs", "Float64");
+ros_message!(Float64, "std_msgs", "Float64", [data: FLOAT64]);
 
 /// `std_msgs/msg/Header`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -88,7 +118,7 @@ pub struct Header {
     /// Coordinate frame.
     pub frame_id: String,
 }
-ros_message!(Header, "std_msgs", "Header");
+ros_message!(Header, "std_msgs", "Header", [stamp: nested::<Time>(), frame_id: STRING]);
 
 impl Default for Header {
     fn default() -> Self {
@@ -121,7 +151,7 @@ pub struct Point {
     /// z.
     pub z: f64,
 }
-ros_message!(Point, "geometry_msgs", "Point");
+ros_message!(Point, "geometry_msgs", "Point", [x: FLOAT64, y: FLOAT64, z: FLOAT64]);
 
 /// `geometry_msgs/msg/Vector3`.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -133,7 +163,7 @@ pub struct Vector3 {
     /// z.
     pub z: f64,
 }
-ros_message!(Vector3, "geometry_msgs", "Vector3");
+ros_message!(Vector3, "geometry_msgs", "Vector3", [x: FLOAT64, y: FLOAT64, z: FLOAT64]);
 
 /// `geometry_msgs/msg/Quaternion`. The default is the identity (`w = 1`), as
 /// in the `.msg` file.
@@ -148,7 +178,9 @@ pub struct Quaternion {
     /// w.
     pub w: f64,
 }
-ros_message!(Quaternion, "geometry_msgs", "Quaternion");
+ros_message!(Quaternion, "geometry_msgs", "Quaternion", [
+    x: FLOAT64, y: FLOAT64, z: FLOAT64, w: FLOAT64,
+]);
 
 impl Default for Quaternion {
     fn default() -> Self {
@@ -189,7 +221,9 @@ pub struct Pose {
     /// Orientation.
     pub orientation: Quaternion,
 }
-ros_message!(Pose, "geometry_msgs", "Pose");
+ros_message!(Pose, "geometry_msgs", "Pose", [
+    position: nested::<Point>(), orientation: nested::<Quaternion>(),
+]);
 
 /// `geometry_msgs/msg/PoseStamped`.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -199,7 +233,9 @@ pub struct PoseStamped {
     /// Pose.
     pub pose: Pose,
 }
-ros_message!(PoseStamped, "geometry_msgs", "PoseStamped");
+ros_message!(PoseStamped, "geometry_msgs", "PoseStamped", [
+    header: nested::<Header>(), pose: nested::<Pose>(),
+]);
 
 /// `geometry_msgs/msg/PointStamped`.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -209,7 +245,9 @@ pub struct PointStamped {
     /// Point.
     pub point: Point,
 }
-ros_message!(PointStamped, "geometry_msgs", "PointStamped");
+ros_message!(PointStamped, "geometry_msgs", "PointStamped", [
+    header: nested::<Header>(), point: nested::<Point>(),
+]);
 
 /// `geometry_msgs/msg/Vector3Stamped`.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -219,7 +257,9 @@ pub struct Vector3Stamped {
     /// Vector.
     pub vector: Vector3,
 }
-ros_message!(Vector3Stamped, "geometry_msgs", "Vector3Stamped");
+ros_message!(Vector3Stamped, "geometry_msgs", "Vector3Stamped", [
+    header: nested::<Header>(), vector: nested::<Vector3>(),
+]);
 
 /// `geometry_msgs/msg/Twist`.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -229,7 +269,9 @@ pub struct Twist {
     /// Angular velocity.
     pub angular: Vector3,
 }
-ros_message!(Twist, "geometry_msgs", "Twist");
+ros_message!(Twist, "geometry_msgs", "Twist", [
+    linear: nested::<Vector3>(), angular: nested::<Vector3>(),
+]);
 
 /// `geometry_msgs/msg/TwistStamped`.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -239,7 +281,9 @@ pub struct TwistStamped {
     /// Twist.
     pub twist: Twist,
 }
-ros_message!(TwistStamped, "geometry_msgs", "TwistStamped");
+ros_message!(TwistStamped, "geometry_msgs", "TwistStamped", [
+    header: nested::<Header>(), twist: nested::<Twist>(),
+]);
 
 // ---------------------------------------------------------------- nav_msgs
 
@@ -251,7 +295,9 @@ pub struct Path {
     /// Poses along the path.
     pub poses: Vec<PoseStamped>,
 }
-ros_message!(Path, "nav_msgs", "Path");
+ros_message!(Path, "nav_msgs", "Path", [
+    header: nested::<Header>(), poses: nested::<PoseStamped>().sequence(),
+]);
 
 // -------------------------------------------------------- diagnostic_msgs
 
@@ -263,7 +309,7 @@ pub struct KeyValue {
     /// Value.
     pub value: String,
 }
-ros_message!(KeyValue, "diagnostic_msgs", "KeyValue");
+ros_message!(KeyValue, "diagnostic_msgs", "KeyValue", [key: STRING, value: STRING]);
 
 impl KeyValue {
     /// A key/value pair.
@@ -289,7 +335,10 @@ pub struct DiagnosticStatus {
     /// Extra values.
     pub values: Vec<KeyValue>,
 }
-ros_message!(DiagnosticStatus, "diagnostic_msgs", "DiagnosticStatus");
+ros_message!(DiagnosticStatus, "diagnostic_msgs", "DiagnosticStatus", [
+    level: BYTE, name: STRING, message: STRING, hardware_id: STRING,
+    values: nested::<KeyValue>().sequence(),
+]);
 
 impl DiagnosticStatus {
     /// Level OK.
@@ -310,7 +359,9 @@ pub struct DiagnosticArray {
     /// Statuses.
     pub status: Vec<DiagnosticStatus>,
 }
-ros_message!(DiagnosticArray, "diagnostic_msgs", "DiagnosticArray");
+ros_message!(DiagnosticArray, "diagnostic_msgs", "DiagnosticArray", [
+    header: nested::<Header>(), status: nested::<DiagnosticStatus>().sequence(),
+]);
 
 // ------------------------------------------------------------ rosgraph_msgs
 
@@ -320,7 +371,7 @@ pub struct Clock {
     /// The simulation time.
     pub clock: Time,
 }
-ros_message!(Clock, "rosgraph_msgs", "Clock");
+ros_message!(Clock, "rosgraph_msgs", "Clock", [clock: nested::<Time>()]);
 
 // ---------------------------------------------------------- lifecycle_msgs
 
@@ -332,7 +383,7 @@ pub struct LifecycleState {
     /// Lower-case name (`inactive`).
     pub label: String,
 }
-ros_message!(LifecycleState, "lifecycle_msgs", "State");
+ros_message!(LifecycleState, "lifecycle_msgs", "State", [id: UINT8, label: STRING]);
 
 /// `lifecycle_msgs/msg/Transition`.
 #[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -342,7 +393,7 @@ pub struct LifecycleTransition {
     /// Name (`configure`); when not empty, `change_state` looks it up by it.
     pub label: String,
 }
-ros_message!(LifecycleTransition, "lifecycle_msgs", "Transition");
+ros_message!(LifecycleTransition, "lifecycle_msgs", "Transition", [id: UINT8, label: STRING]);
 
 /// `lifecycle_msgs/msg/TransitionDescription`.
 #[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -354,11 +405,10 @@ pub struct TransitionDescription {
     /// Where it leads.
     pub goal_state: LifecycleState,
 }
-ros_message!(
-    TransitionDescription,
-    "lifecycle_msgs",
-    "TransitionDescription"
-);
+ros_message!(TransitionDescription, "lifecycle_msgs", "TransitionDescription", [
+    transition: nested::<LifecycleTransition>(), start_state: nested::<LifecycleState>(),
+    goal_state: nested::<LifecycleState>(),
+]);
 
 /// `lifecycle_msgs/msg/TransitionEvent`.
 #[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -372,7 +422,10 @@ pub struct TransitionEvent {
     /// State after.
     pub goal_state: LifecycleState,
 }
-ros_message!(TransitionEvent, "lifecycle_msgs", "TransitionEvent");
+ros_message!(TransitionEvent, "lifecycle_msgs", "TransitionEvent", [
+    timestamp: UINT64, transition: nested::<LifecycleTransition>(),
+    start_state: nested::<LifecycleState>(), goal_state: nested::<LifecycleState>(),
+]);
 
 /// The request of a service without fields: IDL needs one member, and
 /// rosidl adds `uint8 structure_needs_at_least_one_member`.
@@ -423,6 +476,46 @@ pub struct GetAvailableTransitionsResponse {
     pub available_transitions: Vec<TransitionDescription>,
 }
 impl ros2_client::Message for GetAvailableTransitionsResponse {}
+
+/// The description of every message type the nodes publish or take, by
+/// `package/msg/Name` (what `examples/type_hashes.rs` prints).
+pub fn all_descriptions() -> Vec<(String, TypeDescription)> {
+    fn d<M: RosMessage>() -> (String, TypeDescription) {
+        (M::ros_type_string(), TypeDescription::of::<M>())
+    }
+    vec![
+        d::<Float64>(),
+        d::<Header>(),
+        d::<Time>(),
+        d::<Point>(),
+        d::<Vector3>(),
+        d::<Quaternion>(),
+        d::<Pose>(),
+        d::<PoseStamped>(),
+        d::<PointStamped>(),
+        d::<Vector3Stamped>(),
+        d::<Twist>(),
+        d::<TwistStamped>(),
+        d::<PoseWithCovariance>(),
+        d::<TwistWithCovariance>(),
+        d::<QuaternionStamped>(),
+        d::<Path>(),
+        d::<Odometry>(),
+        d::<KeyValue>(),
+        d::<DiagnosticStatus>(),
+        d::<DiagnosticArray>(),
+        d::<Clock>(),
+        d::<LifecycleState>(),
+        d::<LifecycleTransition>(),
+        d::<TransitionDescription>(),
+        d::<TransitionEvent>(),
+        d::<NavSatStatus>(),
+        d::<NavSatFix>(),
+        d::<Imu>(),
+        d::<ros2_client::parameters::raw::ParameterEvent>(),
+        d::<RosoutLog>(),
+    ]
+}
 
 #[cfg(test)]
 mod tests {

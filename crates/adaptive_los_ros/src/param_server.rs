@@ -27,6 +27,7 @@ use ros2_client::rcl_interfaces::{
 
 use super::endpoints::{create_server, reply_or_refuse};
 use super::error::RosError;
+use super::msg::srv;
 use super::msg::time_from_secs;
 use super::qos;
 use adaptive_los_params::{Descriptor, ParamError, ParamValue, Range};
@@ -309,20 +310,6 @@ impl Parameters {
     }
 }
 
-/// An `rcl_interfaces` service of node `fqn`.
-fn server<Req, Resp>(
-    node: &mut Node,
-    fqn: &str,
-    service: &str,
-    type_name: &str,
-) -> Result<Server<Req, Resp>, RosError>
-where
-    Req: ros2_client::Message + Clone + 'static,
-    Resp: ros2_client::Message + 'static,
-{
-    create_server(node, fqn, service, "rcl_interfaces", type_name)
-}
-
 impl ParamServices {
     /// The services of `params` on `node`.
     ///
@@ -337,17 +324,17 @@ impl ParamServices {
         let fqn = fqn.as_str();
         Ok(ParamServices {
             params,
-            get: server(node, fqn, "get_parameters", "GetParameters")?,
-            get_types: server(node, fqn, "get_parameter_types", "GetParameterTypes")?,
-            set: server(node, fqn, "set_parameters", "SetParameters")?,
-            set_atomically: server(
+            get: create_server(node, fqn, "get_parameters", &srv::GET_PARAMETERS)?,
+            get_types: create_server(node, fqn, "get_parameter_types", &srv::GET_PARAMETER_TYPES)?,
+            set: create_server(node, fqn, "set_parameters", &srv::SET_PARAMETERS)?,
+            set_atomically: create_server(
                 node,
                 fqn,
                 "set_parameters_atomically",
-                "SetParametersAtomically",
+                &srv::SET_PARAMETERS_ATOMICALLY,
             )?,
-            list: server(node, fqn, "list_parameters", "ListParameters")?,
-            describe: server(node, fqn, "describe_parameters", "DescribeParameters")?,
+            list: create_server(node, fqn, "list_parameters", &srv::LIST_PARAMETERS)?,
+            describe: create_server(node, fqn, "describe_parameters", &srv::DESCRIBE_PARAMETERS)?,
             clock,
         })
     }

@@ -8,6 +8,7 @@ use futures::StreamExt;
 
 use super::{Callback, Outcome, State, StateMachine, Transition, GRAPH};
 use crate::endpoints::{create_server, reply};
+use crate::msg::srv;
 use crate::msg::{
     ChangeStateRequest, ChangeStateResponse, EmptyRequest, GetAvailableStatesResponse,
     GetAvailableTransitionsResponse, GetStateResponse, TransitionEvent,
@@ -40,31 +41,28 @@ impl LifecycleServices {
         let events = node.create_publisher("~/transition_event", qos::publisher())?;
         let clock = node.clock();
         let n = node.node_mut();
-        let srv = "lifecycle_msgs";
         Ok(LifecycleServices {
             machine: StateMachine::default(),
-            change_state: create_server(n, &fqn, "change_state", srv, "ChangeState")?,
-            get_state: create_server(n, &fqn, "get_state", srv, "GetState")?,
+            change_state: create_server(n, &fqn, "change_state", &srv::CHANGE_STATE)?,
+            get_state: create_server(n, &fqn, "get_state", &srv::GET_STATE)?,
             get_available_states: create_server(
                 n,
                 &fqn,
                 "get_available_states",
-                srv,
-                "GetAvailableStates",
+                &srv::GET_AVAILABLE_STATES,
             )?,
             get_available_transitions: create_server(
                 n,
                 &fqn,
                 "get_available_transitions",
-                srv,
-                "GetAvailableTransitions",
+                &srv::GET_AVAILABLE_TRANSITIONS,
             )?,
+            // rcl_lifecycle serves the graph with this type too.
             get_transition_graph: create_server(
                 n,
                 &fqn,
                 "get_transition_graph",
-                srv,
-                "GetAvailableTransitions",
+                &srv::GET_AVAILABLE_TRANSITIONS,
             )?,
             events,
             clock,

@@ -6,7 +6,7 @@ use serde::de::{Error as _, SeqAccess, Visitor};
 use serde::ser::SerializeTuple;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-use super::{Header, Pose, Quaternion, RosMessage, Twist, Vector3};
+use super::{Header, Pose, Quaternion, Twist, Vector3};
 
 /// A row-major 6x6 covariance (`float64[36]`): serde derives arrays only
 /// up to 32, so this one is written as the CDR fixed array by hand.
@@ -59,7 +59,9 @@ pub struct PoseWithCovariance {
     /// Row-major (x, y, z, rot x, rot y, rot z).
     pub covariance: Covariance6,
 }
-ros_message!(PoseWithCovariance, "geometry_msgs", "PoseWithCovariance");
+ros_message!(PoseWithCovariance, "geometry_msgs", "PoseWithCovariance", [
+    pose: nested::<Pose>(), covariance: base(FLOAT64).array(36),
+]);
 
 /// `geometry_msgs/msg/TwistWithCovariance`.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -69,7 +71,9 @@ pub struct TwistWithCovariance {
     /// Row-major (x, y, z, rot x, rot y, rot z).
     pub covariance: Covariance6,
 }
-ros_message!(TwistWithCovariance, "geometry_msgs", "TwistWithCovariance");
+ros_message!(TwistWithCovariance, "geometry_msgs", "TwistWithCovariance", [
+    twist: nested::<Twist>(), covariance: base(FLOAT64).array(36),
+]);
 
 /// `nav_msgs/msg/Odometry`: pose in `header.frame_id`, twist in
 /// `child_frame_id` (REP 105: over ground, not through the water).
@@ -84,7 +88,10 @@ pub struct Odometry {
     /// Twist.
     pub twist: TwistWithCovariance,
 }
-ros_message!(Odometry, "nav_msgs", "Odometry");
+ros_message!(Odometry, "nav_msgs", "Odometry", [
+    header: nested::<Header>(), child_frame_id: STRING, pose: nested::<PoseWithCovariance>(),
+    twist: nested::<TwistWithCovariance>(),
+]);
 
 /// `sensor_msgs/msg/NavSatStatus`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -94,7 +101,7 @@ pub struct NavSatStatus {
     /// Bit mask of the constellations used.
     pub service: u16,
 }
-ros_message!(NavSatStatus, "sensor_msgs", "NavSatStatus");
+ros_message!(NavSatStatus, "sensor_msgs", "NavSatStatus", [status: INT8, service: UINT16]);
 
 impl NavSatStatus {
     /// No position.
@@ -121,7 +128,11 @@ pub struct NavSatFix {
     /// 0 unknown, 1 approximated, 2 diagonal known, 3 known.
     pub position_covariance_type: u8,
 }
-ros_message!(NavSatFix, "sensor_msgs", "NavSatFix");
+ros_message!(NavSatFix, "sensor_msgs", "NavSatFix", [
+    header: nested::<Header>(), status: nested::<NavSatStatus>(), latitude: FLOAT64,
+    longitude: FLOAT64, altitude: FLOAT64, position_covariance: base(FLOAT64).array(9),
+    position_covariance_type: UINT8,
+]);
 
 /// `sensor_msgs/msg/Imu`.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -141,7 +152,12 @@ pub struct Imu {
     /// Row-major.
     pub linear_acceleration_covariance: [f64; 9],
 }
-ros_message!(Imu, "sensor_msgs", "Imu");
+ros_message!(Imu, "sensor_msgs", "Imu", [
+    header: nested::<Header>(), orientation: nested::<Quaternion>(),
+    orientation_covariance: base(FLOAT64).array(9), angular_velocity: nested::<Vector3>(),
+    angular_velocity_covariance: base(FLOAT64).array(9), linear_acceleration: nested::<Vector3>(),
+    linear_acceleration_covariance: base(FLOAT64).array(9),
+]);
 
 /// `geometry_msgs/msg/QuaternionStamped`.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -151,4 +167,6 @@ pub struct QuaternionStamped {
     /// Orientation.
     pub quaternion: Quaternion,
 }
-ros_message!(QuaternionStamped, "geometry_msgs", "QuaternionStamped");
+ros_message!(QuaternionStamped, "geometry_msgs", "QuaternionStamped", [
+    header: nested::<Header>(), quaternion: nested::<Quaternion>(),
+]);
