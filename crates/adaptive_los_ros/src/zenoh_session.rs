@@ -267,4 +267,135 @@ mod tests {
             .to_string();
         assert!(e.contains("ZENOH_SESSION_CONFIG_URI"), "{e}");
     }
+
+    /// Two sessions on loopback, the second connected to the first (no
+    /// router), each with one node. Needs a network namespace with `lo`
+    /// (tests/run_all.sh runs these inside one).
+    fn two_peers(port: u16) -> (ros2_client::zenoh::Node, ros2_client::zenoh::Node) {
+        let peer = |overrides: String| {
+            let config = session_config(None, Some(&overrides)).unwrap();
+            let options = ros2_client::zenoh::ContextOptions::new()
+                .domain_id(77)
+                .zenoh_config(config);
+            ros2_client::zenoh::Context::with_options(options).unwrap()
+        };
+        let a = peer(format!(
+            r#"listen/endpoints=["tcp/127.0.0.1:{port}"];connect/endpoints=[]"#
+        ));
+        let b = peer(format!(
+            r#"listen/endpoints=[];connect/endpoints=["tcp/127.0.0.1:{port}"]"#
+        ));
+        let node = |c: &ros2_client::zenoh::Context, name| {
+            c.new_node(
+                ros2_client::NodeName::new("/", name).unwrap(),
+                ros2_client::NodeOptions::new(),
+            )
+            .unwrap()
+        };
+        (node(&a, "writer"), node(&b, "reader"))
+    }
+
+    fn topic(
+        node: &ros2_client::zenoh::Node,
+        name: &str,
+        qos: &ros2_client::QosProfile,
+    ) -> ros2_client::zenoh::Topic {
+        let name = ros2_client::Name::parse(name).unwrap();
+        node.create_topic(&name, crate::msg::Float64::type_name(), qos)
+    }
+
+    use crate::msg::{Float64, RosMessage};
+    use crate::qos;
+
+    /// The patched ros2-client's `zenoh-durability-and-depth`: a
+    /// subscription nobody reads keeps its last `depth` samples and does
+    /// not hold up the session's other subscriptions (with Zenoh's default
+    /// FIFO, delivery to all of them stopped after 256 samples).
+    #[test]
+    fn an_unread_subscription_does_not_stall_the_others() {
+        let (w, r) = two_peers(17481);
+        let (pq, sq) = (qos::publisher(), qos::subscription());
+        let unread = r
+            .create_subscription::<Float64>(&topic(&r, "/unread", &sq), Some(sq.clone()))
+            .unwrap();
+        let read = r
+            .create_subscription::<Float64>(&topic(&r, "/read", &sq), Some(sq.clone()))
+            .unwrap();
+        let p_unread = w
+            .create_publisher::<Float64>(&topic(&w, "/unread", &pq), Some(pq.clone()))
+            .unwrap();
+        let p_read = w
+            .create_publisher::<Float64>(&topic(&w, "/read", &pq), Some(pq.clone()))
+            .unwrap();
+        // Until the peers are connected and the first sample arrives.
+        let deadline = Instant::now() + Duration::from_secs(15);
+        while read.try_take().unwrap().is_none() {
+            assert!(Instant::now() < deadline, "no sample on /read");
+            p_read.publish(Float64 { data: -1.0 }).unwrap();
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        let n = 1000;
+        let mut got = Vec::new();
+        for i in 0..n {
+            p_unread.publish(Float64 { data: i as f64 }).unwrap();
+            p_read.publish(Float64 { data: i as f64 }).unwrap();
+            while let Some((m, _)) = read.try_take().unwrap() {
+                got.push(m.data);
+            }
+            std::thread::sleep(Duration::from_micros(500));
+        }
+        let deadline = Instant::now() + Duration::from_secs(5);
+        while got.last() != Some(&((n - 1) as f64)) && Instant::now() < deadline {
+            while let Some((m, _)) = read.try_take().unwrap() {
+                got.push(m.data);
+            }
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        got.retain(|&x| x >= 0.0);
+        assert_eq!(got.last(), Some(&((n - 1) as f64)), "/read stalled");
+        assert!(got.len() >= n * 99 / 100, "{} of {n} on /read", got.len());
+        // The unread one holds the newest `depth` (10) samples.
+        let mut kept = Vec::new();
+        while let Some((m, _)) = unread.try_take().unwrap() {
+            kept.push(m.data);
+        }
+        let last10: Vec<f64> = ((n - 10)..n).map(|i| i as f64).collect();
+        assert_eq!(kept, last10);
+    }
+
+    /// Transient local as rmw_zenoh has it: a subscription made after the
+    /// samples were published gets the publisher's last `depth` (1) of
+    /// them; a volatile one gets none.
+    #[test]
+    fn a_late_transient_local_subscription_gets_the_latched_sample() {
+        let (w, r) = two_peers(17482);
+        let lq = qos::latched_publisher();
+        let latched = w
+            .create_publisher::<Float64>(&topic(&w, "/latched", &lq), Some(lq.clone()))
+            .unwrap();
+        for x in [1.0, 2.0, 3.0] {
+            latched.publish(Float64 { data: x }).unwrap();
+        }
+        std::thread::sleep(Duration::from_millis(500));
+        let sq = qos::latched_subscription();
+        let late = r
+            .create_subscription::<Float64>(&topic(&r, "/latched", &sq), Some(sq.clone()))
+            .unwrap();
+        let vq = qos::subscription();
+        let volatile = r
+            .create_subscription::<Float64>(&topic(&r, "/latched", &vq), Some(vq.clone()))
+            .unwrap();
+        let deadline = Instant::now() + Duration::from_secs(10);
+        let got = loop {
+            if let Some((m, _)) = late.try_take().unwrap() {
+                break m.data;
+            }
+            assert!(Instant::now() < deadline, "no latched sample");
+            std::thread::sleep(Duration::from_millis(20));
+        };
+        assert_eq!(got, 3.0);
+        std::thread::sleep(Duration::from_millis(300));
+        assert!(late.try_take().unwrap().is_none(), "depth 1: one sample");
+        assert!(volatile.try_take().unwrap().is_none());
+    }
 }

@@ -13,7 +13,11 @@ use std::{
 };
 
 use serde::{Serialize, de::DeserializeOwned};
-use zenoh::{Wait, liveliness::LivelinessToken};
+use zenoh::{Wait, handlers::RingChannel, liveliness::LivelinessToken};
+// PATCH(zenoh-durability-and-depth)
+use zenoh_ext::{
+  AdvancedPublisherBuilderExt, AdvancedSubscriberBuilderExt, CacheConfig, HistoryConfig,
+};
 use async_channel::Receiver;
 
 use super::{
@@ -38,7 +42,7 @@ use crate::{
   log::Log,
   names::{ActionTypeName, MessageTypeName, Name, NodeName, ServiceTypeName},
   parameters::{Parameter, ParameterStore},
-  qos::QosProfile,
+  qos::{Durability, QosProfile},
 };
 
 /// The `get_result` action service is queried with a long timeout, mirroring
@@ -205,7 +209,19 @@ impl Node {
       &topic.dds_type_name,
       sender_hash,
     );
-    let zenoh_publisher = self.context.session().declare_publisher(key).wait()?;
+    // PATCH(zenoh-durability-and-depth): transient local as rmw_zenoh does
+    // it: an advanced publisher that keeps its last `depth` samples in a
+    // cache, which late-joining advanced subscribers query.
+    let builder = self.context.session().declare_publisher(key);
+    let zenoh_publisher = match qos.durability {
+      Durability::TransientLocal => super::pubsub::ZenohPublisher::Advanced(
+        builder
+          .cache(CacheConfig::default().max_samples(super::pubsub::queue_depth(&qos)))
+          .publisher_detection()
+          .wait()?,
+      ),
+      Durability::Volatile => super::pubsub::ZenohPublisher::Plain(builder.wait()?),
+    };
 
     let entity_id = self.next_entity_id.fetch_add(1, Ordering::Relaxed);
     let liveliness_key = self.entity_liveliness_key(
@@ -242,7 +258,30 @@ impl Node {
       &topic.dds_type_name,
       type_hash::WILDCARD,
     );
-    let zenoh_subscriber = self.context.session().declare_subscriber(key).wait()?;
+    // PATCH(zenoh-durability-and-depth): each subscription queues into its
+    // own ring of its history depth, the oldest sample dropped when full
+    // (keep last), so a subscription left unread never blocks the
+    // session's delivery to the others (Zenoh's default FIFO of 256 does);
+    // transient local: an advanced subscriber that queries the caches of
+    // the publishers it detects, late ones included.
+    let builder = self
+      .context
+      .session()
+      .declare_subscriber(key)
+      .with(RingChannel::new(super::pubsub::queue_depth(&qos)));
+    let zenoh_subscriber = match qos.durability {
+      Durability::TransientLocal => super::pubsub::ZenohSubscriber::Advanced(
+        builder
+          .history(
+            HistoryConfig::default()
+              .detect_late_publishers()
+              .max_samples(super::pubsub::queue_depth(&qos)),
+          )
+          .subscriber_detection()
+          .wait()?,
+      ),
+      Durability::Volatile => super::pubsub::ZenohSubscriber::Plain(builder.wait()?),
+    };
 
     // The liveliness token, unlike the data key, is concrete
     // (real-or-placeholder hash) — it describes this entity for discovery.

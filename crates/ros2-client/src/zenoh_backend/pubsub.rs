@@ -17,11 +17,12 @@ use futures::stream::{self, FusedStream, StreamExt};
 use serde::{Serialize, de::DeserializeOwned};
 use zenoh::{
   Wait,
-  handlers::FifoChannelHandler,
+  handlers::RingChannelHandler,
   liveliness::LivelinessToken,
-  pubsub::{Publisher as ZenohPublisher, Subscriber},
+  pubsub::Subscriber,
   sample::Sample,
 };
+use zenoh_ext::{AdvancedPublisher, AdvancedSubscriber};
 
 use super::{attachment::AttachmentData, cdr, node::Node};
 use crate::{
@@ -38,9 +39,45 @@ fn now_nanos() -> i64 {
     .unwrap_or(0)
 }
 
+/// PATCH(zenoh-durability-and-depth): a subscription's queue for a
+/// keep-all history, which has no depth of its own.
+pub(crate) const KEEP_ALL_QUEUE: usize = 1000;
+
+/// PATCH(zenoh-durability-and-depth): how many samples a publisher's
+/// cache or a subscription's queue holds: the keep-last depth (at least 1).
+pub(crate) fn queue_depth(qos: &crate::QosProfile) -> usize {
+  match qos.history {
+    crate::qos::History::KeepLast { depth } => depth.max(1),
+    crate::qos::History::KeepAll => KEEP_ALL_QUEUE,
+  }
+}
+
+/// PATCH(zenoh-durability-and-depth): a volatile publisher, or a transient
+/// local one with its cache.
+pub(crate) enum ZenohPublisher {
+  Plain(zenoh::pubsub::Publisher<'static>),
+  Advanced(AdvancedPublisher<'static>),
+}
+
+/// PATCH(zenoh-durability-and-depth): a volatile subscriber, or a transient
+/// local one that queries publishers' caches; both queue into a ring.
+pub(crate) enum ZenohSubscriber {
+  Plain(Subscriber<RingChannelHandler<Sample>>),
+  Advanced(AdvancedSubscriber<RingChannelHandler<Sample>>),
+}
+
+impl ZenohSubscriber {
+  fn queue(&self) -> &RingChannelHandler<Sample> {
+    match self {
+      ZenohSubscriber::Plain(s) => s.handler(),
+      ZenohSubscriber::Advanced(s) => s.handler(),
+    }
+  }
+}
+
 /// A ROS 2 publisher over Zenoh.
 pub struct Publisher<M> {
-  zenoh_publisher: ZenohPublisher<'static>,
+  zenoh_publisher: ZenohPublisher,
   seq: AtomicI64,
   source_gid: [u8; 16],
   // Kept alive so the entity stays discoverable; dropped => token undeclared.
@@ -54,7 +91,7 @@ pub struct Publisher<M> {
 
 impl<M: Serialize> Publisher<M> {
   pub(crate) fn new(
-    zenoh_publisher: ZenohPublisher<'static>,
+    zenoh_publisher: ZenohPublisher,
     source_gid: [u8; 16],
     liveliness_token: Option<LivelinessToken>,
     topic_fqn: String,
@@ -88,12 +125,11 @@ impl<M: Serialize> Publisher<M> {
       Ok(encoded) => encoded,
       Err(e) => return Err(write_serialization(e.to_string(), msg)),
     };
-    self
-      .zenoh_publisher
-      .put(payload)
-      .attachment(attachment)
-      .await
-      .map_err(|e| write_middleware(e.to_string(), msg))
+    let sent = match &self.zenoh_publisher {
+      ZenohPublisher::Plain(p) => p.put(payload).attachment(attachment).await,
+      ZenohPublisher::Advanced(p) => p.put(payload).attachment(attachment).await,
+    };
+    sent.map_err(|e| write_middleware(e.to_string(), msg))
   }
 
   /// Publish a message (blocking).
@@ -102,12 +138,11 @@ impl<M: Serialize> Publisher<M> {
       Ok(encoded) => encoded,
       Err(e) => return Err(write_serialization(e.to_string(), msg)),
     };
-    self
-      .zenoh_publisher
-      .put(payload)
-      .attachment(attachment)
-      .wait()
-      .map_err(|e| write_middleware(e.to_string(), msg))
+    let sent = match &self.zenoh_publisher {
+      ZenohPublisher::Plain(p) => p.put(payload).attachment(attachment).wait(),
+      ZenohPublisher::Advanced(p) => p.put(payload).attachment(attachment).wait(),
+    };
+    sent.map_err(|e| write_middleware(e.to_string(), msg))
   }
 
   /// This publisher's source [`Gid`].
@@ -137,7 +172,7 @@ impl<M: Serialize> Publisher<M> {
 
 /// A ROS 2 subscription over Zenoh.
 pub struct Subscription<M> {
-  zenoh_subscriber: Subscriber<FifoChannelHandler<Sample>>,
+  zenoh_subscriber: ZenohSubscriber,
   // Kept alive so the entity stays discoverable; dropped => token undeclared.
   _liveliness_token: Option<LivelinessToken>,
   // The topic's fully-qualified name; see `Publisher::topic_fqn`.
@@ -147,7 +182,7 @@ pub struct Subscription<M> {
 
 impl<M: DeserializeOwned> Subscription<M> {
   pub(crate) fn new(
-    zenoh_subscriber: Subscriber<FifoChannelHandler<Sample>>,
+    zenoh_subscriber: ZenohSubscriber,
     liveliness_token: Option<LivelinessToken>,
     topic_fqn: String,
   ) -> Self {
@@ -182,6 +217,7 @@ impl<M: DeserializeOwned> Subscription<M> {
   pub async fn async_take(&self) -> ReadResult<(M, MessageInfo)> {
     let sample = self
       .zenoh_subscriber
+      .queue()
       .recv_async()
       .await
       .map_err(|_| ReadError::Closed)?;
@@ -190,7 +226,7 @@ impl<M: DeserializeOwned> Subscription<M> {
 
   /// Take a message if one is immediately available (non-blocking).
   pub fn try_take(&self) -> ReadResult<Option<(M, MessageInfo)>> {
-    match self.zenoh_subscriber.try_recv() {
+    match self.zenoh_subscriber.queue().try_recv() {
       Ok(Some(sample)) => Self::decode(&sample).map(Some),
       Ok(None) => Ok(None),
       Err(_) => Err(ReadError::Closed),
