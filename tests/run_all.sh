@@ -20,7 +20,8 @@
 #    everything: cargo test of the whole workspace (libraries, binaries,
 #    integration tests, then doc tests), the examples, then the rclpy tests
 #    on those binaries: Kilted's suite but Zenoh's tests and the long ones
-#    (marked tier2), and Jazzy's wire check (test_smoke.py). Release,
+#    (marked tier2), and Jazzy's wire check (test_smoke.py) and type hashes
+#    (test_type_hashes.py). Release,
 #    because the rclpy tests run the nodes at 10-100x real time (SROS2
 #    among them): on a debug build they miss steps.
 #    Tier 2: the benches, run once as tests; the rest of Jazzy's suite (the
@@ -28,7 +29,8 @@
 #    8 minutes more) with the ROS crate's feature unit tests and the Zenoh
 #    rclpy tests (Kilted's venv); Kilted's long tests; the unit tests
 #    of the patched RustDDS (crates/rustdds: upstream's 700 and those of
-#    the patches); the ROS package check (tests/colcon_package.sh: colcon
+#    the patches) and of the patched ros2-client (crates/ros2-client); the
+#    ROS package check (tests/colcon_package.sh: colcon
 #    build, release, no features, as a ROS user builds it); the soak
 #    (tests/soak.sh's test: an hour of simulated time over DDS with
 #    faults); and the unit tests of the product and the ROS crate in that
@@ -38,7 +40,8 @@
 # non-zero if anything failed.
 #
 # Disk: it prints the free space before each step, and removes the patched
-# RustDDS's own build (target/rustdds) once its tests have run, since
+# RustDDS's and ros2-client's own builds (target/rustdds,
+# target/ros2-client) once their tests have run, since
 # nothing later needs it; with RUN_ALL_PRUNE=1 (CI sets it) also the debug
 # build (target/debug) once nothing later in the run needs it.
 # Incremental compilation is off (CARGO_INCREMENTAL=0 unless set): it only
@@ -95,6 +98,10 @@ if [[ "${PRIVATE_NET_INSIDE:-}" != 1 ]]; then
   # unit tests' dev-dependencies.
   cargo fetch --locked --manifest-path crates/rustdds/Cargo.toml >/dev/null 2>&1 ||
     log "cargo fetch of crates/rustdds failed; its unit tests may not build"
+  if tier 2; then
+    cargo fetch --locked --manifest-path crates/ros2-client/Cargo.toml >/dev/null 2>&1 ||
+      log "cargo fetch of crates/ros2-client failed; its unit tests may not build"
+  fi
   for d in $DISTROS; do
     # Re-create when missing or when its requirements file changed.
     if ! venv_ok "$d" || ! sha256sum --status -c "$ROOT/.venv/$d/.installed" 2>/dev/null; then
@@ -193,7 +200,7 @@ PY="$ROOT/tests/python"
 # Jazzy's wire check in tier 1 (Fast DDS 2.14 against ros2-client: the
 # message types, QoS, remaps, parameter services, signals); the rest of
 # its suite is tier 2.
-JAZZY_TIER1=("$PY/test_smoke.py")
+JAZZY_TIER1=("$PY/test_smoke.py" "$PY/test_type_hashes.py")
 
 ZENOH_TESTS="$PY/test_zenoh.py"
 
@@ -236,6 +243,11 @@ if tier 2; then
   run_step rustdds-patched cargo env CARGO_PROFILE_DEV_DEBUG=line-tables-only \
     cargo test --locked --manifest-path crates/rustdds/Cargo.toml --lib --target-dir "$ROOT/target/rustdds"
   rm -rf "$ROOT/target/rustdds"
+  # The patched ros2-client likewise (its own dependency on rustdds is
+  # crates.io's there).
+  run_step ros2-client-patched cargo env CARGO_PROFILE_DEV_DEBUG=line-tables-only \
+    cargo test --locked --manifest-path crates/ros2-client/Cargo.toml --lib --target-dir "$ROOT/target/ros2-client"
+  rm -rf "$ROOT/target/ros2-client"
   # colcon builds the package as a ROS user would (release, no features)
   # into this checkout's target/; the soak and the plain unit tests below
   # reuse that build.

@@ -13,10 +13,11 @@ import math
 import time
 
 import pytest
+import yaml
 
 zenoh = pytest.importorskip("zenoh", reason="eclipse-zenoh is in the Kilted venv only")
 
-from conftest import RustNode  # noqa: E402
+from conftest import REPO, RustNode  # noqa: E402
 from node_harness import (  # noqa: E402
     GUIDANCE_PARAMS,
     CURRENT_DIRECTION_DEG,
@@ -54,6 +55,21 @@ TOPICS = [f"{G}/heading_ref", f"{G}/surge_ref", f"{G}/current/speed", f"{G}/curr
           f"{G}/current/velocity", f"{G}/tracking_error", "/vessel/sim/current_truth", "/vessel/nav/position"]
 
 
+def outputs():
+    """Every topic both nodes publish (msg_config/topics.yaml), resolved in
+    the namespace /vessel, with its ROS type."""
+    doc = yaml.safe_load((REPO / "msg_config" / "topics.yaml").read_text())
+    out = {}
+    for node, name in (("guidance_node", "los_guidance"), ("vessel_sim_node", "vessel_sim")):
+        for topic, t in doc[node]["publishes"].items():
+            if topic.startswith("~/"):
+                topic = f"/vessel/{name}/{topic[2:]}"
+            elif not topic.startswith("/"):
+                topic = f"/vessel/{topic}"
+            out[topic] = t["type"]
+    return out
+
+
 def start_node(binary, *ros_args):
     node = RustNode([binary, "--ros-args", *ros_args], env=zenoh_env(DOMAIN, PORT), ready_pattern=UP_PATTERN)
     assert "no Zenoh backend" not in node.output(), "binaries built without --features zenoh"
@@ -80,10 +96,12 @@ def closed_loop(client):
     """Section VI to T_END_S of sim time at time_scale 10; the guidance node
     stays up afterwards for the service tests."""
     taps = Taps(client, DOMAIN, TOPICS)
+    # What a C++ rmw_zenoh subscriber hears: exact keys, the wheels' hashes.
+    exact = Taps(client, DOMAIN, outputs())
     guidance = start_node(guidance_bin(), "--params-file", str(GUIDANCE_PARAMS), "-p", "use_sim_time:=true")
     sim = None
     try:
-        sim = start_node(sim_bin(), "-p", "time_scale:=10.0")
+        sim = start_node(sim_bin(), "-p", "time_scale:=10.0", "-p", "publish_odometry:=true")
         t0 = time.monotonic()
 
         def sim_time():
@@ -92,15 +110,18 @@ def closed_loop(client):
 
         taps.wait(lambda: sim_time() >= T_END_S, 150.0, f"sim time reaching {T_END_S} s over Zenoh")
         wall_s = time.monotonic() - t0
+        tokens = liveliness_keys(client, DOMAIN)
         assert sim.stop() == 0, sim.output()
         sim_out = sim.output()
         sim = None
         time.sleep(0.5)
-        yield {"taps": taps, "wall_s": wall_s, "guidance": guidance, "sim_output": sim_out}
+        yield {"taps": taps, "exact": exact, "tokens": tokens, "wall_s": wall_s, "guidance": guidance,
+               "sim_output": sim_out}
     finally:
         if sim is not None:
             sim.stop()
         taps.close()
+        exact.close()
         print(guidance.output()[-3000:])
         guidance.stop()
 
@@ -164,42 +185,62 @@ def test_heading_ref_is_under_rmw_zenohs_key_with_a_cdr_payload(closed_loop):
         assert key == data_key(DOMAIN, f"{G}/{t}", "std_msgs", "msg", "Float64"), key
 
 
-def test_only_std_msgs_scalars_and_rcl_interfaces_carry_their_real_type_hash(closed_loop, client):
-    """ros2-client 0.12.1 knows the REP-2016 hashes of std_msgs scalars and
-    rcl_interfaces (and a few demo types), not of geometry_msgs, nav_msgs,
-    diagnostic_msgs, lifecycle_msgs or rosgraph_msgs: its entities of those
-    put the all-zero placeholder in their keys and tokens, so a C++
-    rmw_zenoh reader (which asks for the real hash) does not receive them,
-    and a C++ client's request does not reach such a server. Our readers
-    take any hash. This pins the upstream gap (docs/ZENOH.md) entity by
-    entity, from the guidance node's liveliness tokens."""
-    real, placeholder = set(), set()
-    for k in liveliness_keys(client, DOMAIN):
+def test_every_liveliness_token_carries_the_wheels_type_hash(closed_loop):
+    """Every publisher, subscription and service of both nodes announces
+    the REP-2016 hash of its type as the wheels install it (computed from
+    the type's description, crates/adaptive_los_ros/src/type_description.rs),
+    none the all-zero placeholder ros2-client 0.12.1 gave any type outside
+    its table (a C++ rmw_zenoh peer never matches that)."""
+    checked, wrong = {}, []
+    for k in closed_loop["tokens"]:
         p = k.split("/")
-        if p[5] not in ("MP", "MS", "SS") or p[8] != "los_guidance":
+        if p[5] not in ("MP", "MS", "SS", "SC") or p[8] not in ("los_guidance", "vessel_sim"):
             continue
         pkg, kind, _, name = p[10].split("::")
-        entity = (p[5], p[9].replace("%", "/"))
-        if p[11] == type_hash(pkg, kind, name.rstrip("_")):
-            real.add(entity)
-        else:
-            assert p[11] == PLACEHOLDER_HASH, k
-            placeholder.add(entity)
-    print("real hash:", sorted(real))
-    print("placeholder:", sorted(placeholder))
+        entity = (p[8], p[5], p[9].replace("%", "/"))
+        checked[entity] = p[11]
+        if p[11] != type_hash(pkg, kind, name.rstrip("_")):
+            wrong.append((entity, p[10], p[11]))
+    print(f"{len(checked)} entities, e.g. {G}/tracking_error: "
+          f"{checked[('los_guidance', 'MP', f'{G}/tracking_error')]}")
+    assert not wrong, wrong
+    assert PLACEHOLDER_HASH not in checked.values()
     node = GUIDANCE_NODE
-    assert real == {
-        *(("MP", f"{G}/{t}") for t in ("heading_ref", "surge_ref", "current/speed", "current/direction")),
-        ("MS", "/vessel/nav/heading"),
-        ("MP", "/parameter_events"),
-        ("MP", "/rosout"),
-        *(("SS", f"{node}/{s}_parameters") for s in ("get", "set", "list", "describe")),
-        ("SS", f"{node}/get_parameter_types"),
-        ("SS", f"{node}/set_parameters_atomically"),
-    }
-    for entity in (("MP", f"{G}/tracking_error"), ("MP", f"{G}/heading_ref_stamped"), ("MS", "/vessel/nav/position"),
-                   ("MS", "/clock"), ("SS", f"{node}/get_state"), ("MP", f"{G}/path_status")):
-        assert entity in placeholder, entity
+    for entity in (("los_guidance", "MP", f"{G}/tracking_error"), ("los_guidance", "MP", f"{G}/path_status"),
+                   ("los_guidance", "MS", "/vessel/nav/position"), ("los_guidance", "MS", "/clock"),
+                   ("los_guidance", "SS", f"{node}/get_state"), ("los_guidance", "SS", f"{node}/get_parameters"),
+                   ("vessel_sim", "MP", "/vessel/nav/odometry"), ("vessel_sim", "MP", "/clock"),
+                   ("vessel_sim", "MS", f"{G}/heading_ref")):
+        assert entity in checked, entity
+
+
+def test_an_exact_key_subscriber_hears_every_output_of_both_nodes(closed_loop, client):
+    """A subscriber on the exact key (type and wheels' hash) of each topic
+    both nodes publish, declared before they start, as rmw_zenoh_cpp
+    declares one: every topic arrives, with the key the reader asked for.
+    /parameter_events comes with a parameter set here."""
+    exact = closed_loop["exact"]
+    w = CdrWriter()
+    w.u32(1)
+    w.string("k1")
+    w.u8(3)  # a double
+    w.u8(0)
+    w.u64(0)
+    w.f64(10.0)  # k1 as GUIDANCE_PARAMS sets it
+    w.string("")
+    for _ in range(5):
+        w.u32(0)
+    [(_, payload, _)] = call(client, _srv_key("set_parameters", "SetParameters"), w.finish(), seq=7)
+    exact.wait(lambda: exact.samples["/parameter_events"], 5.0, "/parameter_events on its exact key")
+    counts = {t: len(v) for t, v in exact.samples.items()}
+    print("samples per topic on exact keys:", counts)
+    assert all(counts.values()), [t for t, n in counts.items() if n == 0]
+    for topic, samples in exact.samples.items():
+        pkg, kind, name = outputs()[topic].split("/")
+        assert samples[-1][1] == data_key(DOMAIN, topic, pkg, kind, name), (topic, samples[-1][1])
+    # The steady outputs at 20 Hz (sim time, 250 s), the rest as they come.
+    for t in ("heading_ref_stamped", "surge_ref_stamped", "tracking_error", "current/velocity"):
+        assert counts[f"{G}/{t}"] >= 0.95 * (T_END_S / 0.05), (t, counts[f"{G}/{t}"])
 
 
 def test_liveliness_tokens_announce_the_node_and_its_entities(closed_loop, client):
@@ -217,7 +258,7 @@ def test_liveliness_tokens_announce_the_node_and_its_entities(closed_loop, clien
 
 
 def _srv_key(name, srv, hash_=None):
-    pkg = "lifecycle_msgs" if srv in ("GetState", "ChangeState") else "rcl_interfaces"
+    pkg = "lifecycle_msgs" if srv in ("GetState", "ChangeState", "GetAvailableStates") else "rcl_interfaces"
     return data_key(DOMAIN, f"{GUIDANCE_NODE}/{name}", pkg, "srv", srv, hash_ or type_hash(pkg, "srv", srv))
 
 
@@ -265,12 +306,60 @@ def _empty_request():
     return w.finish()
 
 
-def test_lifecycle_get_state_answers_on_ros2_clients_hash_only(closed_loop, client):
-    """get_state answers `active` on the hash ros2-client declares
-    (lifecycle_msgs is not in its table: the placeholder); a client asking
-    with the real hash, as rmw_zenoh's does, gets no reply (upstream gap)."""
-    replies = call(client, _srv_key("get_state", "GetState", PLACEHOLDER_HASH), _empty_request())
-    [(_, payload, _)] = replies
+def test_lifecycle_services_answer_on_the_wheels_hash(closed_loop, client):
+    """get_state and get_available_states answer a client that asks with
+    the real hash, as rmw_zenoh's client does."""
+    [(_, payload, _)] = call(client, _srv_key("get_state", "GetState"), _empty_request())
     r = CdrReader(payload)
     assert (r.u8(), r.string()) == (3, "active")
-    assert call(client, _srv_key("get_state", "GetState"), _empty_request(), seq=2, timeout=2.0) == []
+    [(_, payload, _)] = call(client, _srv_key("get_available_states", "GetAvailableStates"), _empty_request(),
+                             seq=2)
+    r = CdrReader(payload)
+    states = r.seq(lambda: (r.u8(), r.string()))
+    assert (3, "active") in states and (1, "unconfigured") in states and len(states) == 11, states
+
+
+
+def test_a_late_joiner_gets_the_latched_outputs(closed_loop, client):
+    """A monitor that joins after the loop has ended (the sim stopped, so
+    nothing is published any more) and subscribes as rmw_zenoh_cpp does
+    for transient local (an advanced subscriber on the exact key, history
+    from late publishers): it gets the last path_status, the current
+    estimate and its status, as a late DDS reader gets them from a
+    transient-local writer. A plain subscriber gets nothing."""
+    import zenoh.ext
+
+    latched = {t: v for t, v in outputs().items()
+               if t.startswith(f"{G}/current/") or t == f"{G}/path_status"}
+    got = {t: [] for t in latched}
+    subs = [
+        zenoh.ext.declare_advanced_subscriber(
+            client, data_key(DOMAIN, t, *ty.split("/")),
+            lambda s, t=t: got[t].append(s.payload.to_bytes()),
+            history=zenoh.ext.HistoryConfig(detect_late_publishers=True),
+            subscriber_detection=True,
+        )
+        for t, ty in latched.items()
+    ]
+    plain = []
+    plain_sub = client.declare_subscriber(data_key(DOMAIN, f"{G}/current/speed", "std_msgs", "msg", "Float64"),
+                                          lambda s: plain.append(s))
+    try:
+        deadline = time.monotonic() + 10.0
+        while time.monotonic() < deadline and not all(got.values()):
+            time.sleep(0.05)
+    finally:
+        for s in subs:
+            s.undeclare()
+        plain_sub.undeclare()
+    print("late joiner:", {t: len(v) for t, v in got.items()})
+    assert all(got.values()), [t for t, v in got.items() if not v]
+    assert all(len(v) == 1 for v in got.values()), {t: len(v) for t, v in got.items()}
+    taps = closed_loop["taps"]
+    assert got[f"{G}/current/speed"][0] == taps.latest(f"{G}/current/speed")[2]
+    assert float64(got[f"{G}/current/speed"][0]) == pytest.approx(CURRENT_SPEED, abs=0.02)
+    r = CdrReader(got[f"{G}/path_status"][0])
+    level, name, message = r.u8(), r.string(), r.string()
+    # Section VI's waypoints come from the params file: accepted at start.
+    assert (level, name) == (0, f"{GUIDANCE_NODE}: path") and message.startswith("accepted: "), (level, name, message)
+    assert plain == [], "a volatile subscriber gets no history"

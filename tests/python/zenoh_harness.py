@@ -212,16 +212,21 @@ def vector3_stamped(payload):
 
 
 class Taps:
-    """Zenoh subscriptions of some topics of one domain, any type and hash,
-    with every sample kept as (arrival, key, payload bytes, attachment)."""
+    """Zenoh subscriptions of some topics of one domain, with every sample
+    kept as (arrival, key, payload bytes, attachment). ``topics`` is a list
+    (any type and hash) or a dict of topic to ROS type ``pkg/msg/Name``:
+    then the exact key of that type with the hash the wheels install, as a
+    C++ rmw_zenoh subscription declares it."""
 
     def __init__(self, session, domain_id, topics):
         self.samples = {t: [] for t in topics}
         self._subs = []
         for t in topics:
-            self._subs.append(
-                session.declare_subscriber(f"{domain_id}/{t.strip('/')}/*/*", self._on(t))
-            )
+            if isinstance(topics, dict):
+                key = data_key(domain_id, t, *topics[t].split("/"))
+            else:
+                key = f"{domain_id}/{t.strip('/')}/*/*"
+            self._subs.append(session.declare_subscriber(key, self._on(t)))
 
     def _on(self, topic):
         def cb(sample):
