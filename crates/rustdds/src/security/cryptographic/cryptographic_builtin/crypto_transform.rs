@@ -785,10 +785,8 @@ impl CryptoTransform for CryptographicBuiltin {
       return Err(security_error("Encoded payload smaller than minimum size"));
     }
     let (header_bytes, content_and_footer_bytes) = encoded_buffer.split_at(head_len);
-    let (content_bytes, footer_bytes) =
-      content_and_footer_bytes.split_at(content_and_footer_bytes.len() - foot_len);
 
-    // Deserialize crypto header and footer
+    // Deserialize crypto header
 
     // .read_from_buffer() does not need endianness, because BuiltinCryptoHeader
     // only contains byte-oriented data, which is insensitive to endianness.
@@ -802,8 +800,6 @@ impl CryptoTransform for CryptographicBuiltin {
         },
       builtin_crypto_header_extra: BuiltinCryptoHeaderExtra(initialization_vector),
     } = crypto_header.try_into()?;
-
-    let BuiltinCryptoFooter { common_mac, .. } = BuiltinCryptoFooter::try_from(footer_bytes)?;
 
     // Get the payload decode key material
     let decode_key_material = self.session_decode_crypto_materials(
@@ -826,6 +822,17 @@ impl CryptoTransform for CryptographicBuiltin {
 
     let decode_key = &decode_key_material.session_key;
 
+    // PATCH(padded-encoded-payload): the encoded payload is the rest of its
+    // DATA submessage, and a DATA submessage ends on a 4-byte boundary
+    // (Data::write_to pads it so; every RTPS writer does), so up to 3 bytes
+    // of padding follow the CryptoFooter whenever the plain payload's
+    // length is not a multiple of 4 (a CDR sample ending in a string: a
+    // diagnostic_msgs/DiagnosticStatus). Taking the footer as the last
+    // bytes of the buffer shifted it by the padding, and every such sample
+    // failed its MAC ("The ring crypto library gives 'Unspecified' error").
+    // The footer now follows the CryptoContent, whose length is in its
+    // sequence prefix; a signed-only SerializedPayload has no length, so
+    // each possible padding (0 to 3 zero bytes) is tried against the MAC.
     match transformation_kind {
       BuiltinCryptoTransformationKind::CRYPTO_TRANSFORMATION_KIND_NONE => {
         Err(create_security_error_and_log!(
@@ -835,15 +842,194 @@ impl CryptoTransform for CryptographicBuiltin {
       }
       BuiltinCryptoTransformationKind::CRYPTO_TRANSFORMATION_KIND_AES128_GMAC
       | BuiltinCryptoTransformationKind::CRYPTO_TRANSFORMATION_KIND_AES256_GMAC => {
-        validate_mac(decode_key, initialization_vector, content_bytes, common_mac)
-          // if validate_mac succeeds, then map result to content bytes
-          .map(|()| Vec::from(content_bytes))
+        let mut result = Err(security_error("Encoded payload smaller than minimum size"));
+        for padding in 0..4 {
+          let Some(unpadded_len) = content_and_footer_bytes.len().checked_sub(padding) else {
+            break;
+          };
+          let (unpadded, padding_bytes) = content_and_footer_bytes.split_at(unpadded_len);
+          if unpadded.len() < foot_len || padding_bytes.iter().any(|b| *b != 0) {
+            break;
+          }
+          let (content_bytes, footer_bytes) = unpadded.split_at(unpadded.len() - foot_len);
+          result = BuiltinCryptoFooter::try_from(footer_bytes).and_then(
+            |BuiltinCryptoFooter { common_mac, .. }| {
+              validate_mac(decode_key, initialization_vector, content_bytes, common_mac)
+                // if validate_mac succeeds, then map result to content bytes
+                .map(|()| Vec::from(content_bytes))
+            },
+          );
+          if result.is_ok() {
+            break;
+          }
+        }
+        result
       }
       BuiltinCryptoTransformationKind::CRYPTO_TRANSFORMATION_KIND_AES128_GCM
       | BuiltinCryptoTransformationKind::CRYPTO_TRANSFORMATION_KIND_AES256_GCM => {
-        let ciphertext = CryptoContent::read_from_buffer(content_bytes)?.data;
+        let (crypto_content, content_len) =
+          CryptoContent::read_with_length_from_buffer(content_and_footer_bytes);
+        let ciphertext = crypto_content?.data;
+        let footer_bytes = content_and_footer_bytes
+          .get(content_len..content_len + foot_len)
+          .ok_or_else(|| security_error("Encoded payload too short for its CryptoFooter"))?;
+        let BuiltinCryptoFooter { common_mac, .. } = BuiltinCryptoFooter::try_from(footer_bytes)?;
         decrypt(decode_key, initialization_vector, &ciphertext, common_mac)
       }
+    }
+  }
+}
+
+// PATCH(padded-encoded-payload): a protected payload whose plain length is
+// not a multiple of 4 decodes after a trip through a DATA submessage, which
+// pads it.
+#[cfg(test)]
+mod padded_encoded_payload_tests {
+  use bytes::Bytes;
+  use enumflags2::BitFlags;
+  use speedy::{Endianness, Writable};
+
+  use crate::{
+    messages::submessages::{
+      elements::parameter_list::ParameterList, submessages::Data, submessage_flag::DATA_Flags,
+    },
+    security::{
+      access_control::{access_control_builtin::types::BuiltinPluginEndpointSecurityAttributes, *},
+      authentication::*,
+      cryptographic::{cryptographic_builtin::CryptographicBuiltin, cryptographic_plugin::*, *},
+    },
+    structure::{guid::EntityId, sequence_number::SequenceNumber},
+  };
+
+  fn shared_secret() -> SharedSecretHandle {
+    SharedSecretHandle {
+      shared_secret: SharedSecret::dummy(),
+      challenge1: Challenge::dummy(),
+      challenge2: Challenge::dummy(),
+    }
+  }
+
+  fn endpoint_attributes(encrypted: bool) -> EndpointSecurityAttributes {
+    EndpointSecurityAttributes {
+      is_submessage_protected: true,
+      is_payload_protected: true,
+      plugin_endpoint_attributes: BuiltinPluginEndpointSecurityAttributes {
+        is_submessage_encrypted: encrypted,
+        is_submessage_origin_authenticated: false,
+        is_payload_encrypted: encrypted,
+      }
+      .into(),
+      ..EndpointSecurityAttributes::empty()
+    }
+  }
+
+  // A writer in one plugin, a reader in another, keyed as the exchange of
+  // crypto tokens keys them.
+  fn writer_and_reader(
+    encrypted: bool,
+  ) -> (
+    CryptographicBuiltin,
+    DatawriterCryptoHandle,
+    CryptographicBuiltin,
+    DatareaderCryptoHandle,
+    DatawriterCryptoHandle,
+  ) {
+    let mut w = CryptographicBuiltin::new();
+    let mut r = CryptographicBuiltin::new();
+    let w_participant = w
+      .register_local_participant(1, 1, &[], ParticipantSecurityAttributes::empty())
+      .unwrap();
+    let r_participant = r
+      .register_local_participant(1, 1, &[], ParticipantSecurityAttributes::empty())
+      .unwrap();
+    let remote_r_participant = w
+      .register_matched_remote_participant(w_participant, 2, 2, shared_secret())
+      .unwrap();
+    let remote_w_participant = r
+      .register_matched_remote_participant(r_participant, 2, 2, shared_secret())
+      .unwrap();
+    let writer = w
+      .register_local_datawriter(w_participant, &[], endpoint_attributes(encrypted))
+      .unwrap();
+    let reader = r
+      .register_local_datareader(r_participant, &[], endpoint_attributes(encrypted))
+      .unwrap();
+    let remote_reader = w
+      .register_matched_remote_datareader(writer, remote_r_participant, shared_secret(), false)
+      .unwrap();
+    let remote_writer = r
+      .register_matched_remote_datawriter(reader, remote_w_participant, shared_secret())
+      .unwrap();
+    let tokens = w
+      .create_local_datawriter_crypto_tokens(writer, remote_reader)
+      .unwrap();
+    r.set_remote_datawriter_crypto_tokens(reader, remote_writer, tokens)
+      .unwrap();
+    (w, writer, r, reader, remote_writer)
+  }
+
+  // The encoded payload as the reader finds it: the rest of a DATA
+  // submessage, padded to 4 bytes on the way.
+  fn through_a_data_submessage(encoded: Vec<u8>) -> Vec<u8> {
+    let data = Data {
+      reader_id: EntityId::UNKNOWN,
+      writer_id: EntityId::UNKNOWN,
+      writer_sn: SequenceNumber::new(1),
+      inline_qos: None,
+      serialized_payload: Some(Bytes::from(encoded)),
+    };
+    let bytes = data
+      .write_to_vec_with_ctx(Endianness::LittleEndian)
+      .unwrap();
+    assert_eq!(bytes.len() % 4, 0);
+    let flags = BitFlags::from(DATA_Flags::Endianness) | DATA_Flags::Data;
+    Data::deserialize_data(&Bytes::from(bytes), flags)
+      .unwrap()
+      .serialized_payload
+      .unwrap()
+      .to_vec()
+  }
+
+  fn round_trip(encrypted: bool) {
+    let (w, writer, r, reader, remote_writer) = writer_and_reader(encrypted);
+    // A CDR header and a payload of every length modulo 4.
+    for len in 4..12 {
+      let plain: Vec<u8> = (0..len).map(|i| i as u8 + 1).collect();
+      let (encoded, _) = w.encode_serialized_payload(plain.clone(), writer).unwrap();
+      if encrypted {
+        assert!(!encoded.windows(len).any(|window| window == plain.as_slice()));
+      }
+      let received = through_a_data_submessage(encoded);
+      let decoded = r
+        .decode_serialized_payload(received, ParameterList::new(), reader, remote_writer)
+        .unwrap_or_else(|e| panic!("a {len}-byte payload: {e:?}"));
+      assert_eq!(decoded, plain, "a {len}-byte payload");
+    }
+  }
+
+  #[test]
+  fn encrypted_payload_of_any_length_decodes_after_padding() {
+    round_trip(true);
+  }
+
+  #[test]
+  fn signed_payload_of_any_length_decodes_after_padding() {
+    round_trip(false);
+  }
+
+  #[test]
+  fn tampered_padded_payload_is_refused() {
+    for encrypted in [true, false] {
+      let (w, writer, r, reader, remote_writer) = writer_and_reader(encrypted);
+      let (encoded, _) = w
+        .encode_serialized_payload(vec![0, 1, 0, 0, 7, 0, 0], writer)
+        .unwrap();
+      let mut received = through_a_data_submessage(encoded);
+      let header_len = 20;
+      received[header_len + 5] ^= 1;
+      assert!(r
+        .decode_serialized_payload(received, ParameterList::new(), reader, remote_writer)
+        .is_err());
     }
   }
 }
