@@ -27,8 +27,8 @@
 #    3-minute participant churn among it); the zenoh,security build (about
 #    8 minutes more) with the ROS crate's feature unit tests and the Zenoh
 #    rclpy tests (Kilted's venv); Kilted's long tests; the unit tests
-#    of the patched RustDDS (crates/rustdds: upstream's 700 and those of
-#    the patches); the ROS package check (tests/colcon_package.sh: colcon
+#    of the patched RustDDS (crates/rustdds, with its security feature:
+#    upstream's 700 and those of the patches); the ROS package check (tests/colcon_package.sh: colcon
 #    build, release, no features, as a ROS user builds it); the soak
 #    (tests/soak.sh's test: an hour of simulated time over DDS with
 #    faults); and the unit tests of the product and the ROS crate in that
@@ -233,8 +233,11 @@ if tier 2; then
     rm -rf "$ROOT/target/debug"
   fi
   # Its own workspace ignores this one's profiles: line tables only here too.
+  # With security (OpenSSL from source, as the nodes' security build), so
+  # that padded-encoded-payload's unit tests run with the rest.
   run_step rustdds-patched cargo env CARGO_PROFILE_DEV_DEBUG=line-tables-only \
-    cargo test --locked --manifest-path crates/rustdds/Cargo.toml --lib --target-dir "$ROOT/target/rustdds"
+    cargo test --locked --manifest-path crates/rustdds/Cargo.toml --lib \
+    --features security,build_openssl --target-dir "$ROOT/target/rustdds"
   rm -rf "$ROOT/target/rustdds"
   # colcon builds the package as a ROS user would (release, no features)
   # into this checkout's target/; the soak and the plain unit tests below
