@@ -14,8 +14,10 @@ watched by a monitor that holds the read-only /vessel/monitor enclave
 * the monitor itself, asked to publish positions, is refused by its own
   permissions (a grant without nav/position).
 
-The loop runs on the sim's /clock. Apart from it: a planner holding
-/vessel/planner sends a path, and the path_status gap is pinned.
+The loop runs on the sim's /clock, and the monitor reads the node's
+latched guidance/path_status. Apart from it: a planner holding
+/vessel/planner sends a path and reads its status, and a monitor started
+after the node gets the latest one.
 """
 
 import math
@@ -246,13 +248,18 @@ def test_monitor_enclave_may_read_but_not_publish_positions(secure_loop):
     print(re.search(r"WRITER nav/position refused: .*", out).group(0))
 
 
-def test_path_status_reaches_no_secure_monitor(secure_loop):
-    """The monitor, allowed to read guidance/path_status, gets none (the
-    node publishes one at start, latched): docs/SROS2.md. Pinned."""
+def test_path_status_reaches_the_secure_monitor(secure_loop):
+    """The monitor, allowed to read guidance/path_status, gets the status the
+    node publishes at start (latched): its Section VI waypoints accepted. A
+    DiagnosticStatus ends in a string, so its CDR is not a multiple of 4
+    bytes; RustDDS's crypto did not decode such a payload until
+    crates/rustdds's padded-encoded-payload patch (docs/SROS2.md)."""
     m = secure_loop["monitor"]
     assert "READER guidance/path_status refused" not in m.output()
-    assert not [line for line in m.lines if line.startswith("path_status ")], \
-        "path_status over SROS2 works now: update docs/SROS2.md and tests"
+    statuses = [line for line in m.lines if line.startswith("path_status ")]
+    assert "path_status 0 accepted: 2 waypoints in force" in statuses, m.output()[-3000:]
+    # A payload that fails its MAC is logged as a bare SecurityError.
+    assert "message_receiver] SecurityError" not in m.output()
 
 
 @pytest.mark.parametrize("durability", ["volatile", "latched"])
@@ -261,13 +268,17 @@ def test_a_planner_path_over_sros2(keystores, durability):
     (rclpy's default QoS; it matches the node's volatile path reader) or
     latched (both of its path readers, in one participant: keyed by
     crates/rustdds's shared-remote-endpoint-handle patch); the node takes
-    it. No guidance/path_status reaches a secure reader, the planner's or
-    the monitor's (docs/SROS2.md); on plain DDS the same probe gets every
-    status. Pinned so that a fix shows up here."""
+    it, and the planner reads both statuses: the latched one the node
+    started with (waiting for a path) and the path's, with its stamp. A
+    monitor started after that gets the latest status, latched (these
+    payloads decode since crates/rustdds's padded-encoded-payload patch)."""
     ks, _ = keystores
     guidance = start_secure(guidance_bin(), ks, GUIDANCE_NODE, domain=PATH_DOMAIN)
     planner = start_probe(ks, "--publish-path", durability, domain=PATH_DOMAIN, enclave="/vessel/planner")
     taken = "new path with 3 waypoints"
+    accepted = "PATH_STATUS 0 321.500000000 accepted: 3 waypoints in force"
+    latest = "path_status 0 accepted: 3 waypoints in force"
+    monitor = None
     try:
         deadline = time.monotonic() + 30.0
         while time.monotonic() < deadline and not any(line.startswith("PATH sent") for line in planner.lines):
@@ -275,16 +286,31 @@ def test_a_planner_path_over_sros2(keystores, durability):
         deadline = time.monotonic() + 10.0
         while time.monotonic() < deadline and taken not in guidance.output():
             time.sleep(0.2)
-        time.sleep(3.0)  # for a status to come back
-        p_out, g_out = planner.output(), guidance.output()
+        deadline = time.monotonic() + 10.0
+        while time.monotonic() < deadline and accepted not in planner.lines:
+            time.sleep(0.2)
+        monitor = start_probe(ks, domain=PATH_DOMAIN)
+        deadline = time.monotonic() + 20.0
+        while time.monotonic() < deadline and latest not in monitor.lines:
+            time.sleep(0.2)
+        p_out, g_out, m_out = planner.output(), guidance.output(), monitor.output()
     finally:
-        for p in (planner, guidance):
-            p.stop()
+        for p in (monitor, planner, guidance):
+            if p is not None:
+                p.stop()
     sent = [line for line in planner.lines if line.startswith("PATH sent")]
     assert sent and sent[0] == f"PATH sent 321.5 {1 if durability == 'volatile' else 2}", p_out
     assert taken in g_out, g_out[-3000:]
     statuses = [line for line in planner.lines if line.startswith("PATH_STATUS")]
-    assert not statuses, "path_status over SROS2 works now: update docs/SROS2.md and test\n" + p_out
+    assert statuses and statuses[0].startswith("PATH_STATUS 1 ?.? waiting for a path"), p_out
+    assert accepted in statuses, p_out
+    assert "message_receiver] SecurityError" not in p_out
+    assert "message_receiver] SecurityError" not in m_out
+    # The monitor joined after both statuses were written: it gets the
+    # latest last (RustDDS trims a keep-last history on a timer, so the
+    # start status may come before it).
+    monitor_statuses = [line for line in monitor.lines if line.startswith("path_status ")]
+    assert monitor_statuses and monitor_statuses[-1] == latest, m_out[-3000:]
 
 
 def test_enforce_refuses_a_missing_enclave(keystores):
