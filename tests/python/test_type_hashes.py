@@ -4,7 +4,8 @@ examples/type_hashes.rs) against the ones this distro's ROS wheels install
 (share/<pkg>/msg|srv/<Type>.json), for every message type of both nodes'
 topics (msg_config/topics.yaml), the lifecycle and parameter services and
 /rosout. rmw_zenoh keys every entity by this hash, and a C++ peer matches
-only the exact one. No middleware runs here.
+only the exact one. On DDS the nodes announce it as rmw_fastrtps does
+(USER_DATA `typehash=...;`), and rclpy's endpoint info shows it.
 """
 
 import copy
@@ -17,7 +18,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from conftest import BIN_DIR, REPO
+from conftest import BIN_DIR, REPO, RustNode, spin_until
+from node_harness import UP_PATTERN, guidance_bin
 
 SHARE = Path(sys.prefix) / "share"
 SERVICES = [
@@ -83,3 +85,32 @@ def test_every_hash_is_the_one_the_wheels_install(ours):
             assert o["hashed"] == hashed, type_name
     assert not wrong, "\n".join(wrong)
     print(f"{len(ours)} types, e.g. nav_msgs/msg/Odometry {ours['nav_msgs/msg/Odometry']['hash']}")
+
+
+def test_dds_endpoints_announce_their_type_hash_to_rclpy(rclpy_node):
+    """rclpy (Fast DDS) reads the hash from each endpoint's USER_DATA, as
+    rmw_fastrtps writes it: `ros2 topic info --verbose` prints it."""
+    node = RustNode([guidance_bin(), "--ros-args", "-p", "use_sim_time:=false"], ready_pattern=UP_PATTERN)
+    try:
+        want = {
+            "/vessel/guidance/heading_ref": ("pub", "std_msgs/msg/Float64"),
+            "/vessel/guidance/path_status": ("pub", "diagnostic_msgs/msg/DiagnosticStatus"),
+            "/vessel/guidance/tracking_error": ("pub", "geometry_msgs/msg/Vector3Stamped"),
+            "/rosout": ("pub", "rcl_interfaces/msg/Log"),
+            "/vessel/nav/position": ("sub", "geometry_msgs/msg/PointStamped"),
+            "/vessel/nav/relative_velocity": ("sub", "geometry_msgs/msg/TwistStamped"),
+        }
+
+        def ours(topic, kind):
+            get = rclpy_node.get_publishers_info_by_topic if kind == "pub" \
+                else rclpy_node.get_subscriptions_info_by_topic
+            return [i for i in get(topic) if i.node_name == "los_guidance"]
+
+        spin_until(rclpy_node, lambda: all(ours(t, k) for t, (k, _) in want.items()), timeout=15.0)
+        for topic, (kind, ros_type) in want.items():
+            [info] = ours(topic, kind)
+            assert info.topic_type == ros_type, (topic, info.topic_type)
+            assert str(info.topic_type_hash) == wheel(ros_type)[0], (topic, str(info.topic_type_hash))
+        print("heading_ref:", str(ours("/vessel/guidance/heading_ref", "pub")[0].topic_type_hash))
+    finally:
+        node.stop()

@@ -195,6 +195,32 @@ impl ContextConfig {
     }
 }
 
+/// Has every reader and writer announce its type's REP-2016 hash in its
+/// USER_DATA as rmw_fastrtps does (`typehash=RIHS01_...;`; the patched
+/// RustDDS's `endpoint-user-data`): `ros2 topic info --verbose` and
+/// rclpy's endpoint info show it. A service's request and reply endpoints
+/// carry the service's hash.
+fn announce_type_hashes() {
+    let announce = |dds_type: &str, hash: &str| {
+        rustdds::discovery::set_type_user_data(dds_type, format!("typehash={hash};").as_bytes());
+    };
+    for (ros_type, description) in super::msg::all_descriptions() {
+        announce(&dds_type_name(&ros_type, ""), &description.rihs01());
+    }
+    for srv in super::msg::srv::ALL {
+        let hash = srv.description().rihs01();
+        for part in ["_Request", "_Response"] {
+            announce(&dds_type_name(&srv.ros_name(), part), &hash);
+        }
+    }
+}
+
+/// `pkg::msg::dds_::Name_` of `pkg/msg/Name` (`part`: `_Request` ...).
+fn dds_type_name(ros_type: &str, part: &str) -> String {
+    let (prefix, name) = ros_type.rsplit_once('/').unwrap_or(("", ros_type));
+    format!("{}::dds_::{name}{part}_", prefix.replace('/', "::"))
+}
+
 /// Create a context with these settings, without security.
 pub fn create_context(config: &ContextConfig) -> Result<ros2_client::dds::Context, ContextError> {
     create_context_secured(config, None)
@@ -216,6 +242,7 @@ pub fn create_context_secured(
     if let Some(dir) = security {
         builder = with_security(builder, dir)?;
     }
+    announce_type_hashes();
     let participant = builder
         .build()
         .map_err(|source| ContextError::Participant {
@@ -323,6 +350,18 @@ fn prepare_from_env(enclave: Option<&str>) -> Result<Prepared, ContextError> {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn dds_type_names_as_rmw_names_them() {
+        assert_eq!(
+            super::dds_type_name("std_msgs/msg/Float64", ""),
+            "std_msgs::msg::dds_::Float64_"
+        );
+        assert_eq!(
+            super::dds_type_name("lifecycle_msgs/srv/GetState", "_Request"),
+            "lifecycle_msgs::srv::dds_::GetState_Request_"
+        );
+    }
+
     use super::*;
 
     #[test]

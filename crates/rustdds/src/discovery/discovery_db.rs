@@ -707,7 +707,8 @@ impl DiscoveryDB {
       reader_proxy: ReaderProxy::from(reader_proxy),
       subscription_topic_data: subscription_data,
       content_filter,
-      user_data: Vec::new(),
+      // PATCH(endpoint-user-data)
+      user_data: super::sedp_messages::type_user_data(topic.get_type().name()),
     }
   }
 

@@ -308,6 +308,44 @@ impl SubscriptionBuiltinTopicData {
 // =======================================================================
 // =======================================================================
 
+// PATCH(endpoint-user-data): the USER_DATA this process's readers and
+// writers of a type announce, by DDS type name. rmw_fastrtps and rmw_cyclonedds
+// put `typehash=RIHS01_...;` there (REP 2016), which `ros2 topic info
+// --verbose` and rclpy's endpoint info show; RustDDS sent no USER_DATA at
+// all. Stored as the parameter's value: a little-endian octet sequence.
+static TYPE_USER_DATA: std::sync::RwLock<std::collections::BTreeMap<String, Vec<u8>>> =
+  std::sync::RwLock::new(std::collections::BTreeMap::new());
+
+/// PATCH(endpoint-user-data): the USER_DATA octets every reader and writer
+/// of `type_name` created afterwards announces in discovery (empty: none).
+pub fn set_type_user_data(type_name: &str, user_data: &[u8]) {
+  let mut value = Vec::with_capacity(4 + user_data.len());
+  value.extend_from_slice(&(user_data.len() as u32).to_le_bytes());
+  value.extend_from_slice(user_data);
+  // Padded as a parameter's value is on the wire, so that a discovered
+  // endpoint's `user_data` (read back raw) equals what was set.
+  value.resize(value.len().next_multiple_of(4), 0);
+  let mut table = TYPE_USER_DATA
+    .write()
+    .unwrap_or_else(std::sync::PoisonError::into_inner);
+  if user_data.is_empty() {
+    table.remove(type_name);
+  } else {
+    table.insert(type_name.to_string(), value);
+  }
+}
+
+/// PATCH(endpoint-user-data): the USER_DATA parameter value of a local
+/// endpoint of `type_name` (empty: none).
+pub(crate) fn type_user_data(type_name: &str) -> Vec<u8> {
+  TYPE_USER_DATA
+    .read()
+    .unwrap_or_else(std::sync::PoisonError::into_inner)
+    .get(type_name)
+    .cloned()
+    .unwrap_or_default()
+}
+
 /// Type specified in RTPS v2.3 spec Figure 8.30
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct DiscoveredReaderData {
@@ -498,7 +536,7 @@ impl ParameterListable for DiscoveredReaderData {
           security_info,
         },
       content_filter,
-      user_data: _,
+      user_data,
     } = self;
 
     let mut pl = ParameterList::new();
@@ -552,6 +590,10 @@ impl ParameterListable for DiscoveredReaderData {
     emit!(PID_TOPIC_NAME, &topic_name.clone().into(), StringWithNul);
     emit!(PID_TYPE_NAME, &type_name.clone().into(), StringWithNul);
     pl.parameters.append(&mut qos.to_parameter_list(ctx)?);
+    // PATCH(endpoint-user-data)
+    if !user_data.is_empty() {
+      pl.push(Parameter::new(ParameterId::PID_USER_DATA, user_data.clone()));
+    }
     emit_option!(
       PID_SERVICE_INSTANCE_NAME,
       &service_instance_name.clone().map(|e| e.into()),
@@ -810,7 +852,8 @@ impl DiscoveredWriterData {
       last_updated: Instant::now(),
       writer_proxy,
       publication_topic_data,
-      user_data: Vec::new(),
+      // PATCH(endpoint-user-data)
+      user_data: type_user_data(topic.get_type().name()),
     }
   }
 }
@@ -956,7 +999,7 @@ impl ParameterListable for DiscoveredWriterData {
           #[cfg(feature = "security")]
           security_info,
         },
-      user_data: _,
+      user_data,
     } = self;
 
     let mut pl = ParameterList::new();
@@ -1010,6 +1053,10 @@ impl ParameterListable for DiscoveredWriterData {
     emit!(PID_TOPIC_NAME, &topic_name.clone().into(), StringWithNul);
     emit!(PID_TYPE_NAME, &type_name.clone().into(), StringWithNul);
     pl.parameters.append(&mut qos.to_parameter_list(ctx)?);
+    // PATCH(endpoint-user-data)
+    if !user_data.is_empty() {
+      pl.push(Parameter::new(ParameterId::PID_USER_DATA, user_data.clone()));
+    }
     emit_option!(
       PID_SERVICE_INSTANCE_NAME,
       &service_instance_name.clone().map(|e| e.into()),
@@ -1464,6 +1511,47 @@ mod tests {
     let sdata2 =
       PlCdrSerializerAdapter::<DiscoveredWriterData, LittleEndian>::to_bytes(&dwd2).unwrap();
     assert_eq!(sdata, sdata2);
+  }
+
+  // PATCH(endpoint-user-data)
+  #[test]
+  fn local_endpoints_announce_the_user_data_of_their_type() {
+    let type_name = "user_data_test_msgs::msg::dds_::Probe_";
+    let typehash = b"typehash=RIHS01_0123;";
+    assert!(type_user_data(type_name).is_empty());
+    set_type_user_data(type_name, typehash);
+    let value = type_user_data(type_name);
+    assert_eq!(value[..4], (typehash.len() as u32).to_le_bytes());
+    assert_eq!(&value[4..4 + typehash.len()], typehash);
+    assert_eq!(value.len() % 4, 0);
+
+    let mut writer_proxy = writer_proxy_data().unwrap();
+    let pub_topic_data = publication_builtin_topic_data().unwrap();
+    writer_proxy.remote_writer_guid = pub_topic_data.key;
+    let dwd = DiscoveredWriterData {
+      last_updated: Instant::now(),
+      writer_proxy,
+      publication_topic_data: pub_topic_data,
+      user_data: value.clone(),
+    };
+    let sdata = dwd
+      .to_pl_cdr_bytes(RepresentationIdentifier::PL_CDR_LE)
+      .unwrap();
+    let dwd2: DiscoveredWriterData =
+      PlCdrDeserializerAdapter::from_bytes(&sdata, RepresentationIdentifier::PL_CDR_LE).unwrap();
+    assert_eq!(dwd2.user_data, value);
+
+    let mut reader = DiscoveredReaderData::default("t".to_string(), type_name.to_string());
+    reader.user_data = value.clone();
+    let sdata = reader
+      .to_pl_cdr_bytes(RepresentationIdentifier::PL_CDR_LE)
+      .unwrap();
+    let reader2: DiscoveredReaderData =
+      PlCdrDeserializerAdapter::from_bytes(&sdata, RepresentationIdentifier::PL_CDR_LE).unwrap();
+    assert_eq!(reader2.user_data, value);
+
+    set_type_user_data(type_name, b"");
+    assert!(type_user_data(type_name).is_empty());
   }
 
   // Do not test ser/deser. This is never seen on the wire out of
