@@ -56,7 +56,7 @@ def read_pidfile(path):
     return pairs, up
 
 
-def run_fleet(n, domain, a, logdir, distro):
+def run_fleet(n, domain, a, logdir, distro, layout="process"):
     e = bl.env(domain, distro)
     router = None
     if a.rmw == "zenoh":
@@ -83,13 +83,14 @@ def run_fleet(n, domain, a, logdir, distro):
                        "--namespaces", " ".join(namespaces)], me, os.path.join(logdir, f"monitor_{n}.log"))
     if not mon.wait_ready(timeout=30):
         raise RuntimeError("monitor did not start")
-    pidfile = os.path.join(logdir, f"pids_{n}.txt")
+    pidfile = os.path.join(logdir, f"pids_{layout}_{n}.txt")
     fe = dict(e, FLEET_NO_BUILD="1", FLEET_PID_FILE=pidfile, FLEET_RATE_HZ=str(a.rate),
-              FLEET_LOG_DIR=os.path.join(logdir, f"fleet_{n}"))
+              FLEET_LOG_DIR=os.path.join(logdir, f"fleet_{layout}_{n}"))
     udp0 = bl.udp_counters()
     t0 = time.monotonic()
     t0_wall = time.time()
-    fleet = bl.Proc([FLEET, str(n)], fe, os.path.join(logdir, f"fleet_{n}.log"))
+    fleet_argv = [FLEET] + (["--container"] if layout == "container" else []) + [str(n)]
+    fleet = bl.Proc(fleet_argv, fe, os.path.join(logdir, f"fleet_{layout}_{n}.log"))
     pairs, up = {}, False
     while not up and time.monotonic() - t0 < 30:
         time.sleep(0.05)
@@ -98,7 +99,8 @@ def run_fleet(n, domain, a, logdir, distro):
         fleet.stop()
         mon.stop()
         raise RuntimeError("fleet.sh did not start")
-    pids = [p[r] for p in pairs.values() for r in ("sim", "guidance")]
+    # Containers: every pair names the same two processes.
+    pids = sorted({p[r] for p in pairs.values() for r in ("sim", "guidance")})
     router_ticks0 = None
     rss_total, ticks_start, t_ticks = [], None, None
     settle = a.settle
@@ -114,13 +116,15 @@ def run_fleet(n, domain, a, logdir, distro):
         t_end = time.monotonic()
         ticks_end = sum(bl.cpu_ticks(p) for p in pids)
         hwm_total = sum(bl.memory_kb(p)[1] for p in pids)
-        per_proc_rss = {r: [bl.memory_kb(p[r])[0] for p in pairs.values()] for r in ("sim", "guidance")}
+        # Per node: a container's RSS shared out among its n nodes.
+        share = n if layout == "container" else 1
+        per_proc_rss = {r: [bl.memory_kb(p[r])[0] / share for p in pairs.values()] for r in ("sim", "guidance")}
         all_alive = all(os.path.exists(f"/proc/{p}") for p in pids)
         udp = bl.udp_delta(udp0, bl.udp_counters())
         drops = bl.udp_socket_drops(pids + [mon.pid])
         udp["drops_monitor"] = drops.get(mon.pid, 0)
-        udp["drops_sims"] = sum(drops.get(p["sim"], 0) for p in pairs.values())
-        udp["drops_guidance"] = sum(drops.get(p["guidance"], 0) for p in pairs.values())
+        udp["drops_sims"] = sum(drops.get(p, 0) for p in {p["sim"] for p in pairs.values()})
+        udp["drops_guidance"] = sum(drops.get(p, 0) for p in {p["guidance"] for p in pairs.values()})
         router_res = None
         if router:
             router_res = dict(cpu_percent_of_one_core=100 * (bl.cpu_ticks(router.pid) - router_ticks0) / bl.CLK_TCK
@@ -188,7 +192,7 @@ def run_fleet(n, domain, a, logdir, distro):
     known = [f for f in firsts if f is not None]
     cpu_s = (ticks_end - ticks_start) / bl.CLK_TCK
     return dict(
-        n=n, rmw=a.rmw, router=router_res, seconds=a.seconds, settle_s=settle, rate_hz=a.rate,
+        n=n, rmw=a.rmw, layout=layout, processes=len(pids), router=router_res, seconds=a.seconds, settle_s=settle, rate_hz=a.rate,
         all_first_reference_s=max(firsts) if known and len(known) == len(firsts) else None,
         slowest_observed_first_reference_s=max(known) if known else None,
         median_first_reference_s=statistics.median(known) if known else None,
@@ -208,6 +212,9 @@ def run_fleet(n, domain, a, logdir, distro):
 def main():
     ap = argparse.ArgumentParser(description="N vessel + guidance pairs on one DDS domain")
     ap.add_argument("--sizes", default="1 5 20")
+    ap.add_argument("--layouts", default="process",
+                    help="'process' (a process per node), 'container' (launch_scripts/fleet.sh --container: "
+                         "one guidance_node --fleet and one vessel_sim_node --fleet), or both, run in turn per N")
     ap.add_argument("--seconds", type=float, default=120.0)
     ap.add_argument("--settle", type=float, default=15.0, help="CPU and rate window starts this long after t0")
     ap.add_argument("--rate", type=float, default=20.0)
@@ -230,9 +237,10 @@ def main():
     logdir = os.path.join(bl.ROOT, "target", "bench", "fleet_logs")
     os.makedirs(logdir, exist_ok=True)
     doc = dict(machine=bl.machine(), results=[])
-    for i, n in enumerate(map(int, a.sizes.split())):
-        print(f"[fleet] N = {n}: {a.seconds:.0f} s", flush=True)
-        r = run_fleet(n, 60 + i + (20 if a.rmw == "zenoh" else 0), a, logdir, a.distro)
+    runs = [(n, layout) for n in map(int, a.sizes.split()) for layout in a.layouts.split()]
+    for i, (n, layout) in enumerate(runs):
+        print(f"[fleet] N = {n}, {layout}: {a.seconds:.0f} s", flush=True)
+        r = run_fleet(n, 60 + i + (20 if a.rmw == "zenoh" else 0), a, logdir, a.distro, layout)
         doc["results"].append(r)
         print(f"  first reference: slowest {r['slowest_observed_first_reference_s']} s, median "
               f"{r['median_first_reference_s']} s ({r['pairs_first_reference_seen']} seen, "
@@ -247,12 +255,12 @@ def main():
     bl.write_json(a.out, doc)
     print()
     print(f"{a.rmw}:")
-    print("| N | first reference, slowest / median (s) | pairs observed | CPU (% of one core) | RSS total (MB) "
+    print("| layout | N | first reference, slowest / median (s) | pairs observed | CPU (% of one core) | RSS total (MB) "
           "| per guidance / sim (MB) | pairs missing rate | converged | UDP rcvbuf drops |")
-    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for r in doc["results"]:
         sf, mf = r["slowest_observed_first_reference_s"], r["median_first_reference_s"]
-        print(f"| {r['n']} | {sf if sf is None else f'{sf:.2f}'} / {mf if mf is None else f'{mf:.2f}'} "
+        print(f"| {r['layout']} | {r['n']} | {sf if sf is None else f'{sf:.2f}'} / {mf if mf is None else f'{mf:.2f}'} "
               f"| {r['pairs_observed']}/{r['n']} | {r['cpu_percent_of_one_core']:.1f} | {r['rss_total_mb_max']:.0f} "
               f"| {r['rss_guidance_mb_median']:.1f} / {r['rss_sim_mb_median']:.1f} | {r['pairs_missing_rate']} "
               f"| {r['pairs_converged']}/{r['n']} | {r['udp']['RcvbufErrors']} |")

@@ -43,6 +43,36 @@ pub enum Start {
     Printed,
     /// Run the node.
     Run(RosArgs),
+    /// Run one node per `--fleet` name in this process, each with its own
+    /// arguments ([`RosArgs::parse_member`]), in the given order.
+    Fleet(Vec<RosArgs>),
+}
+
+/// Most nodes one `--fleet` hosts: a typo such as a pasted file must not
+/// start thousands of nodes.
+pub const MAX_FLEET: usize = 1000;
+
+/// The names of `--fleet a,b,c`: each one namespace token (checked when
+/// parsed as a member), none twice, at least one.
+fn fleet_names(list: &str) -> Result<Vec<String>, NodeError> {
+    let names: Vec<String> = list.split(',').map(|n| n.trim().to_string()).collect();
+    if names.iter().any(String::is_empty) {
+        return Err(NodeError::Usage(format!(
+            "--fleet {list:?}: an empty name (give NAME,NAME,... without blanks between commas)"
+        )));
+    }
+    if names.len() > MAX_FLEET {
+        return Err(NodeError::Usage(format!(
+            "--fleet: {} names, at most {MAX_FLEET} nodes in one process",
+            names.len()
+        )));
+    }
+    for (i, n) in names.iter().enumerate() {
+        if names[..i].contains(n) {
+            return Err(NodeError::Usage(format!("--fleet: {n:?} is named twice")));
+        }
+    }
+    Ok(names)
 }
 
 const ROS_ARGS_HELP: &str = "\
@@ -70,7 +100,8 @@ pub fn help_text<C: ParamTable>(h: &NodeHelp) -> String {
     let paragraph = |text: &str| wrap_text(text, 88).join("\n");
     format!(
         "{about}\n\n\
-         Usage: {binary} [-h | --help] [-V | --version] [--ros-args ROS_ARGUMENTS...]\n\n\
+         Usage: {binary} [-h | --help] [-V | --version] [--fleet NAME,NAME,...] [--ros-args ROS_ARGUMENTS...]\n\n\
+         {fleet}\n\n\
          {ROS_ARGS_HELP}\n\
          Topics (relative names resolve under the namespace, /vessel by default; node {node}):\n\
          {topics}\n\
@@ -85,6 +116,15 @@ pub fn help_text<C: ParamTable>(h: &NodeHelp) -> String {
         )),
         binary = h.binary,
         node = h.node,
+        fleet = paragraph(&format!(
+            "--fleet NAME,NAME,...: one {node} node per name in this process, as a component \
+             container hosts them, sharing one participant: node NAME/{node} in namespace /NAME \
+             (under the -r __ns:= namespace if one is given), each with its own parameters \
+             (a params file's /**/{node} section for all, /NAME/{node} for one), remaps \
+             (/NAME/{node}:FROM:=TO), services and diagnostics; one node that fails or panics \
+             stops alone. At most {MAX_FLEET} names.",
+            node = h.node
+        )),
         topics = topics::help(h.topics),
         services = paragraph(&format!("Services (under the node's name): {}", h.services)),
         params = render_help::<C>(),
@@ -102,26 +142,42 @@ pub fn parse<C: ParamTable, I: IntoIterator<Item = String>>(
     help: &NodeHelp,
     namespace: &str,
 ) -> Result<Start, NodeError> {
-    let args = RosArgs::parse(argv, help.node, namespace)?;
-    // The first program argument decides: help, version, or an error.
-    if let Some(a) = args.rest.get(1) {
-        match a.as_str() {
-            "-h" | "--help" => {
-                print_stdout(&help_text::<C>(help));
-                return Ok(Start::Printed);
-            }
-            "-V" | "--version" => {
-                print_stdout(&format!("{} {}\n", help.binary, env!("CARGO_PKG_VERSION")));
-                return Ok(Start::Printed);
-            }
-            other => {
-                return Err(NodeError::Usage(format!(
-                    "unknown argument `{other}` (ROS arguments go after --ros-args; see --help)"
-                )))
-            }
+    let argv: Vec<String> = argv.into_iter().collect();
+    let args = RosArgs::parse(argv.iter().cloned(), help.node, namespace)?;
+    // The first program argument decides: help, version, a fleet, or an
+    // error.
+    let fleet = match args.rest.get(1).map(String::as_str) {
+        None => return Ok(Start::Run(args)),
+        Some("-h" | "--help") => {
+            print_stdout(&help_text::<C>(help));
+            return Ok(Start::Printed);
         }
+        Some("-V" | "--version") => {
+            print_stdout(&format!("{} {}\n", help.binary, env!("CARGO_PKG_VERSION")));
+            return Ok(Start::Printed);
+        }
+        Some("--fleet") => match args.rest.get(2) {
+            Some(list) => (list.clone(), 3),
+            None => return Err(NodeError::Usage("--fleet needs NAME,NAME,...".to_string())),
+        },
+        Some(a) if a.starts_with("--fleet=") => (a["--fleet=".len()..].to_string(), 2),
+        Some(other) => {
+            return Err(NodeError::Usage(format!(
+                "unknown argument `{other}` (ROS arguments go after --ros-args; see --help)"
+            )))
+        }
+    };
+    let (list, used) = fleet;
+    if let Some(other) = args.rest.get(used) {
+        return Err(NodeError::Usage(format!(
+            "unknown argument `{other}` after --fleet (ROS arguments go after --ros-args; see --help)"
+        )));
     }
-    Ok(Start::Run(args))
+    let members = fleet_names(&list)?
+        .iter()
+        .map(|name| RosArgs::parse_member(argv.iter().cloned(), help.node, name))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(Start::Fleet(members))
 }
 
 fn print_stdout(text: &str) {
@@ -137,6 +193,23 @@ pub struct LogLevels {
     pub node: Option<LevelFilter>,
     /// Levels of the middleware's loggers (`rustdds`, `ros2_client`).
     pub middleware: Vec<(&'static str, LevelFilter)>,
+}
+
+impl LogLevels {
+    /// Adds the levels of another node of this process (a fleet member):
+    /// the console is the process's, so the most verbose level asked for
+    /// any node is the level of all.
+    pub fn merge(&mut self, other: LogLevels) {
+        self.node = match (self.node, other.node) {
+            (Some(a), Some(b)) => Some(a.max(b)),
+            (a, b) => a.or(b),
+        };
+        for m in other.middleware {
+            if !self.middleware.contains(&m) {
+                self.middleware.push(m);
+            }
+        }
+    }
 }
 
 /// An `rcl` severity name as a `log` filter (`fatal` is an error: `log`

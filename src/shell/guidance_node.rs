@@ -17,8 +17,8 @@ use super::cli::NodeHelp;
 use super::frame_names::FrameNames;
 use super::topics::{self, advertise, subscribe};
 use super::{
-    convert, lock, node_of_life, prepare, published, runtime, DdsLife, LifeEnd, NodeError,
-    GUIDANCE_NODE_NAME, WATCHDOG_PERIOD,
+    convert, fleet, lock, node_of_life, prepare, runtime, DdsLife, LifeEnd, NodeError,
+    PublishTally, GUIDANCE_NODE_NAME, WATCHDOG_PERIOD,
 };
 use adaptive_los_logic::frames::WorldFrame;
 use adaptive_los_logic::guidance::{Activation, GuidanceConfig, GuidanceLogic, PoseInput};
@@ -52,11 +52,14 @@ pub const GUIDANCE_HELP: NodeHelp = NodeHelp {
 /// # Errors
 /// Invalid arguments or parameters, or the middleware failing to start.
 pub fn guidance_main<I: IntoIterator<Item = String>>(argv: I) -> Result<(), NodeError> {
-    let Some((args, config)) = prepare::<GuidanceConfig, I>(argv, &GUIDANCE_HELP)? else {
+    let Some(start) = prepare::<GuidanceConfig, I>(argv, &GUIDANCE_HELP)? else {
         return Ok(());
     };
-    let logic = Arc::new(Mutex::new(GuidanceLogic::unconfigured(config.clone())?));
-    runtime()?.block_on(run_guidance(args, config, logic))
+    let (members, is_fleet) = start.map(|args, config, contexts| {
+        let logic = Arc::new(Mutex::new(GuidanceLogic::unconfigured(config.clone())?));
+        Ok::<_, NodeError>(run_guidance(args, config, logic, contexts))
+    })?;
+    runtime()?.block_on(fleet::run(members, is_fleet))
 }
 
 /// The lifecycle callbacks: each transition of rcl's machine on the logic.
@@ -79,7 +82,9 @@ async fn run_guidance(
     args: RosArgs,
     config: GuidanceConfig,
     logic: Arc<Mutex<GuidanceLogic>>,
+    contexts: fleet::ContextSource,
 ) -> Result<(), NodeError> {
+    let tally = PublishTally::new(args.fully_qualified_name());
     super::run_lives(
         &args,
         config,
@@ -87,7 +92,9 @@ async fn run_guidance(
         "law state",
         |g| g.config().clone(),
         GuidanceLogic::note_dds_rebuild,
-        async |life, config, signals| run_dds_life(life, config, &logic, signals).await,
+        async |life, config, signals| {
+            run_dds_life(life, config, &logic, &contexts, &tally, signals).await
+        },
     )
     .await
 }
@@ -105,13 +112,15 @@ async fn run_dds_life(
     life: &DdsLife,
     config: &GuidanceConfig,
     logic: &Arc<Mutex<GuidanceLogic>>,
+    contexts: &fleet::ContextSource,
+    tally: &Arc<PublishTally>,
     signals: &mut shutdown::ShutdownSignals,
 ) -> Result<LifeEnd, NodeError> {
-    let Some(mut node) = node_of_life(life, config, logic, signals).await? else {
+    let Some(mut node) = node_of_life(life, config, logic, contexts, signals).await? else {
         return Ok(LifeEnd::Exit);
     };
 
-    let io = GuidanceIo::new(&mut node, config.pose_input)?;
+    let io = GuidanceIo::new(&mut node, config.pose_input, tally.clone())?;
     let mut lifecycle = LifecycleServices::new(&mut node)?;
     let spinner = node.spawn_background_tokio()?;
     let watchdog = DdsWatchdog::arm();
@@ -186,10 +195,16 @@ struct GuidanceIo {
     tracking_error: Publisher<Vector3Stamped>,
     path_status: Publisher<DiagnosticStatus>,
     diagnostics: Publisher<DiagnosticArray>,
+    /// This node's failed publishes.
+    tally: Arc<PublishTally>,
 }
 
 impl GuidanceIo {
-    fn new(node: &mut RosNode, pose_input: PoseInput) -> Result<Self, RosError> {
+    fn new(
+        node: &mut RosNode,
+        pose_input: PoseInput,
+        tally: Arc<PublishTally>,
+    ) -> Result<Self, RosError> {
         let pose = match pose_input {
             PoseInput::Split => PoseSubscriptions::Split {
                 position: subscribe(node, topics::POSITION)?,
@@ -217,6 +232,7 @@ impl GuidanceIo {
             tracking_error: advertise(node, topics::TRACKING_ERROR)?,
             path_status: advertise(node, topics::PATH_STATUS)?,
             diagnostics: advertise(node, topics::DIAGNOSTICS)?,
+            tally,
         })
     }
 
@@ -259,25 +275,29 @@ impl GuidanceIo {
             names.world_id(frame),
             names.body_id(frame),
         );
-        published("heading_ref", self.heading_ref.publish(m.heading_ref));
-        published("surge_ref", self.surge_ref.publish(m.surge_ref));
-        published(
+        self.tally
+            .check("heading_ref", self.heading_ref.publish(m.heading_ref));
+        self.tally
+            .check("surge_ref", self.surge_ref.publish(m.surge_ref));
+        self.tally.check(
             "heading_ref_stamped",
             self.heading_ref_stamped.publish(m.heading_ref_stamped),
         );
-        published(
+        self.tally.check(
             "surge_ref_stamped",
             self.surge_ref_stamped.publish(m.surge_ref_stamped),
         );
         if let Some((speed, direction, velocity)) = m.current {
-            published("current/speed", self.current_speed.publish(speed));
-            published(
+            self.tally
+                .check("current/speed", self.current_speed.publish(speed));
+            self.tally.check(
                 "current/direction",
                 self.current_direction.publish(direction),
             );
-            published("current/velocity", self.current_velocity.publish(velocity));
+            self.tally
+                .check("current/velocity", self.current_velocity.publish(velocity));
         }
-        published(
+        self.tally.check(
             "tracking_error",
             self.tracking_error.publish(m.tracking_error),
         );
@@ -353,7 +373,7 @@ async fn guidance_loop(
         // One guidance step (or none) from the pose input of this mode.
         let stepped = tokio::select! {
             sig = signals.recv() => {
-                log::info!("{sig:?}: shutting down");
+                log::info!("{}: {sig:?}: shutting down", st.node.fully_qualified_name());
                 return Ok(LifeEnd::Exit);
             }
             Ok(()) = &mut finalized => {

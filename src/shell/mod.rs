@@ -7,6 +7,7 @@
 pub mod cli;
 pub mod convert;
 pub mod demo;
+mod fleet;
 mod frame_names;
 mod guidance_node;
 mod input_log;
@@ -92,6 +93,14 @@ pub enum NodeError {
     /// Runtime creation.
     #[error("cannot start the runtime: {0}")]
     Runtime(#[from] std::io::Error),
+    /// A fleet member's task panicked (a bug; the other members ran on).
+    #[error("{node} panicked: {what}")]
+    Panicked {
+        /// The member's fully qualified name.
+        node: String,
+        /// The panic's message.
+        what: String,
+    },
 }
 
 impl NodeError {
@@ -157,24 +166,79 @@ pub(crate) fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
     m.lock().unwrap_or_else(|e| e.into_inner())
 }
 
+/// What a node binary was asked to start, before any DDS: one node of its
+/// own, or a fleet (`--fleet`), each with its arguments and checked
+/// configuration.
+struct Start<C> {
+    members: Vec<(RosArgs, C)>,
+    fleet: bool,
+}
+
+impl<C> Start<C> {
+    /// Each member, named by its fully qualified name, as `member` makes
+    /// it from its arguments, configuration and source of contexts (its
+    /// own, or the fleet's shared one); whether it is a fleet.
+    ///
+    /// # Errors
+    /// The first error of `member`.
+    fn map<T, E>(
+        self,
+        mut member: impl FnMut(RosArgs, C, fleet::ContextSource) -> Result<T, E>,
+    ) -> Result<(Vec<(String, T)>, bool), E> {
+        let shared = self.fleet.then(|| {
+            fleet::SharedContext::new(self.members.first().and_then(|(a, _)| a.enclave.clone()))
+        });
+        let members = self
+            .members
+            .into_iter()
+            .map(|(args, config)| {
+                let contexts = match &shared {
+                    Some(shared) => shared.source(),
+                    None => fleet::ContextSource::own(args.enclave.clone()),
+                };
+                let name = args.fully_qualified_name();
+                member(args, config, contexts).map(|m| (name, m))
+            })
+            .collect::<Result<Vec<_>, E>>()?;
+        Ok((members, self.fleet))
+    }
+}
+
 /// The start of a node binary, before any DDS: the command line (`--help`
 /// and `--version` end it here), the console with `--log-level`, and the
-/// configuration `C` from the defaults and every override, checked as a
-/// whole. `None`: help or version was printed.
+/// configuration `C` of each node from the defaults and every override,
+/// checked as a whole (one bad member refuses the whole fleet, as nothing
+/// has started yet). `None`: help or version was printed.
 ///
 /// # Errors
 /// Bad arguments, an unknown parameter value, or an invalid configuration.
 fn prepare<C: ParamTable + std::fmt::Debug, I: IntoIterator<Item = String>>(
     argv: I,
     help: &cli::NodeHelp,
-) -> Result<Option<(RosArgs, C)>, NodeError> {
+) -> Result<Option<Start<C>>, NodeError> {
     limit_malloc_arenas();
-    let args = match cli::parse::<C, I>(argv, help, NAMESPACE)? {
+    let (members, fleet) = match cli::parse::<C, I>(argv, help, NAMESPACE)? {
         cli::Start::Printed => return Ok(None),
-        cli::Start::Run(args) => args,
+        cli::Start::Run(args) => (vec![args], false),
+        cli::Start::Fleet(members) => (members, true),
     };
-    let levels = cli::log_levels(&args.log_level, &args.logger_name())?;
+    let mut levels = cli::LogLevels::default();
+    for args in &members {
+        levels.merge(cli::log_levels(&args.log_level, &args.logger_name())?);
+    }
     cli::init_logging(&levels);
+    let members = members
+        .into_iter()
+        .map(|args| {
+            let config = configuration::<C>(&args)?;
+            Ok((args, config))
+        })
+        .collect::<Result<Vec<_>, NodeError>>()?;
+    Ok(Some(Start { members, fleet }))
+}
+
+/// One node's configuration from the defaults and its overrides.
+fn configuration<C: ParamTable + std::fmt::Debug>(args: &RosArgs) -> Result<C, NodeError> {
     let mut config = C::default();
     for (name, value) in args.effective_params() {
         if name == USE_SIM_TIME {
@@ -197,7 +261,7 @@ fn prepare<C: ParamTable + std::fmt::Debug, I: IntoIterator<Item = String>>(
     }
     config.validate()?;
     log::debug!("{}: configuration {config:?}", args.fully_qualified_name());
-    Ok(Some((args, config)))
+    Ok(config)
 }
 
 /// A node whose parameters are the table of `config`, with their
@@ -225,36 +289,20 @@ fn build_node<T: NodeLogic + Send + 'static>(
         .build()
 }
 
-/// A new life's node: the context (see [`context_or_signal`]) and the node
-/// on it with its parameters ([`build_node`]); `None` if a signal came
-/// first.
+/// A new life's node: the context (from `contexts`: from the environment
+/// and `--enclave`, or the fleet's) and the node on it with its parameters
+/// ([`build_node`]); `None` if a signal came first.
 async fn node_of_life<T: NodeLogic + Send + 'static>(
     life: &DdsLife,
     config: &T::Config,
     logic: &Arc<Mutex<T>>,
+    contexts: &fleet::ContextSource,
     signals: &mut adaptive_los_ros::ShutdownSignals,
 ) -> Result<Option<RosNode>, NodeError> {
-    let args = life.args();
-    let Some(context) = context_or_signal(args.enclave.as_deref(), signals).await? else {
+    let Some(context) = contexts.next(signals).await? else {
         return Ok(None);
     };
-    Ok(Some(build_node(args, config, logic, context)?))
-}
-
-/// The context of a new life of the middleware side, from the
-/// environment and the `--enclave` argument; `None` if a signal came first
-/// (a node waiting for its Zenoh router).
-async fn context_or_signal(
-    enclave: Option<&str>,
-    signals: &mut adaptive_los_ros::ShutdownSignals,
-) -> Result<Option<adaptive_los_ros::Context>, RosError> {
-    tokio::select! {
-        c = adaptive_los_ros::context::context_from_env_async(enclave) => Ok(Some(c?)),
-        sig = signals.recv() => {
-            log::info!("{sig:?} before the middleware was up: exiting");
-            Ok(None)
-        }
-    }
+    Ok(Some(build_node(life.args(), config, logic, context)?))
 }
 
 /// The lives of a node's DDS side, until one exits: `life` runs one, the
@@ -346,35 +394,53 @@ fn runtime() -> Result<tokio::runtime::Runtime, NodeError> {
     Ok(adaptive_los_ros::middleware::tokio_runtime()?)
 }
 
-/// Failed publishes since start, every topic (the guidance diagnostics
-/// report it as `publish_failures`).
-pub static PUBLISH_FAILURES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-
 /// Seconds between two WARNs of failed publishes on one topic.
 const PUBLISH_LOG_PERIOD_S: f64 = 5.0;
 
-/// Counts a publish failure and WARNs at most once per
-/// [`PUBLISH_LOG_PERIOD_S`] per topic, with the number held back, as the
-/// other repeated WARNs; publishing never stops the loop.
-fn published<E: std::fmt::Display>(topic: &'static str, r: Result<(), E>) {
-    use adaptive_los_logic::rate_limit::{RateLimiter, Verdict};
-    use std::sync::{Mutex, OnceLock};
-    static LIMITER: OnceLock<(std::time::Instant, Mutex<RateLimiter<&'static str>>)> =
-        OnceLock::new();
-    let Err(e) = r else { return };
-    PUBLISH_FAILURES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let (start, limiter) = LIMITER.get_or_init(|| {
-        (
-            std::time::Instant::now(),
-            Mutex::new(RateLimiter::new(PUBLISH_LOG_PERIOD_S)),
-        )
-    });
-    let verdict = limiter
-        .lock()
-        .map(|mut l| l.check(topic, start.elapsed().as_secs_f64()))
-        .unwrap_or(Verdict::Write { suppressed: 0 });
-    if verdict != Verdict::Suppress {
-        log::warn!("publish on {topic} failed: {e}{}", verdict.suffix());
+/// One node's failed publishes since start, every topic (the guidance
+/// diagnostics report them as `publish_failures`): counted, and WARNed at
+/// most once per [`PUBLISH_LOG_PERIOD_S`] per topic with the number held
+/// back, as the other repeated WARNs; publishing never stops the loop.
+/// One per node (not per process), so a fleet member reports its own.
+pub(crate) struct PublishTally {
+    node: String,
+    failures: std::sync::atomic::AtomicU64,
+    start: std::time::Instant,
+    limiter: Mutex<adaptive_los_logic::rate_limit::RateLimiter<&'static str>>,
+}
+
+impl PublishTally {
+    /// The tally of node `node` (its fully qualified name, for the WARNs).
+    pub(crate) fn new(node: String) -> Arc<PublishTally> {
+        Arc::new(PublishTally {
+            node,
+            failures: std::sync::atomic::AtomicU64::new(0),
+            start: std::time::Instant::now(),
+            limiter: Mutex::new(adaptive_los_logic::rate_limit::RateLimiter::new(
+                PUBLISH_LOG_PERIOD_S,
+            )),
+        })
+    }
+
+    /// Counts and (rate limited) WARNs a failed publish on `topic`.
+    pub(crate) fn check<E: std::fmt::Display>(&self, topic: &'static str, r: Result<(), E>) {
+        use adaptive_los_logic::rate_limit::Verdict;
+        let Err(e) = r else { return };
+        self.failures
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let verdict = lock(&self.limiter).check(topic, self.start.elapsed().as_secs_f64());
+        if verdict != Verdict::Suppress {
+            log::warn!(
+                "{}: publish on {topic} failed: {e}{}",
+                self.node,
+                verdict.suffix()
+            );
+        }
+    }
+
+    /// Failed publishes so far.
+    pub(crate) fn failures(&self) -> u64 {
+        self.failures.load(std::sync::atomic::Ordering::Relaxed)
     }
 }
 

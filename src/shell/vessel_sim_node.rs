@@ -13,8 +13,8 @@ use futures::StreamExt;
 use super::cli::NodeHelp;
 use super::topics::{self, advertise, subscribe};
 use super::{
-    lock, node_of_life, prepare, published, runtime, DdsLife, LifeEnd, NodeError, FRAME_ID,
-    SIM_NODE_NAME, WATCHDOG_PERIOD,
+    fleet, lock, node_of_life, prepare, runtime, DdsLife, LifeEnd, NodeError, PublishTally,
+    FRAME_ID, SIM_NODE_NAME, WATCHDOG_PERIOD,
 };
 use adaptive_los_logic::frames::{quaternion_of_heading, WorldFrame};
 use adaptive_los_logic::rate_limit::{RateLimiter, Verdict};
@@ -45,12 +45,15 @@ pub const SIM_HELP: NodeHelp = NodeHelp {
 /// # Errors
 /// Invalid arguments or parameters, or the middleware failing to start.
 pub fn sim_main<I: IntoIterator<Item = String>>(argv: I) -> Result<(), NodeError> {
-    let Some((args, mut config)) = prepare::<SimConfig, I>(argv, &SIM_HELP)? else {
+    let Some(start) = prepare::<SimConfig, I>(argv, &SIM_HELP)? else {
         return Ok(());
     };
-    config.hull = load_vessel_file(&config.vessel_file)?;
-    let logic = Arc::new(Mutex::new(VesselSimLogic::new(config.clone())?));
-    runtime()?.block_on(run_sim(args, config, logic))
+    let (members, is_fleet) = start.map(|args, mut config, contexts| {
+        config.hull = load_vessel_file(&config.vessel_file)?;
+        let logic = Arc::new(Mutex::new(VesselSimLogic::new(config.clone())?));
+        Ok::<_, NodeError>(run_sim(args, config, logic, contexts))
+    })?;
+    runtime()?.block_on(fleet::run(members, is_fleet))
 }
 
 /// The hull in `vessel_file`: `None` for an empty name (the built-in
@@ -71,7 +74,9 @@ async fn run_sim(
     args: RosArgs,
     config: SimConfig,
     logic: Arc<Mutex<VesselSimLogic>>,
+    contexts: fleet::ContextSource,
 ) -> Result<(), NodeError> {
+    let tally = PublishTally::new(args.fully_qualified_name());
     // The vessel, its clock and the parameters set at run time stay.
     super::run_lives(
         &args,
@@ -80,7 +85,9 @@ async fn run_sim(
         "the vessel",
         |n| n.config().clone(),
         |_| {},
-        async |life, config, signals| run_dds_life(life, config, &logic, signals).await,
+        async |life, config, signals| {
+            run_dds_life(life, config, &logic, &contexts, &tally, signals).await
+        },
     )
     .await
 }
@@ -89,13 +96,15 @@ async fn run_dds_life(
     life: &DdsLife,
     config: &SimConfig,
     logic: &Arc<Mutex<VesselSimLogic>>,
+    contexts: &fleet::ContextSource,
+    tally: &Arc<PublishTally>,
     signals: &mut shutdown::ShutdownSignals,
 ) -> Result<LifeEnd, NodeError> {
-    let Some(mut node) = node_of_life(life, config, logic, signals).await? else {
+    let Some(mut node) = node_of_life(life, config, logic, contexts, signals).await? else {
         return Ok(LifeEnd::Exit);
     };
 
-    let io = SimIo::new(&mut node, config)?;
+    let io = SimIo::new(&mut node, config, tally.clone())?;
     let spinner = node.spawn_background_tokio()?;
     let watchdog = DdsWatchdog::arm();
     log::info!(
@@ -124,7 +133,10 @@ async fn run_dds_life(
     if matches!(result, Ok(LifeEnd::Exit)) {
         let counts = lock(logic).fault_counts();
         if counts != Default::default() {
-            log::info!("faults injected: {counts:?}");
+            log::info!(
+                "{}: faults injected: {counts:?}",
+                node.fully_qualified_name()
+            );
         }
     }
     node.shutdown(spinner).await;
@@ -140,10 +152,16 @@ struct SimIo {
     velocity: Publisher<TwistStamped>,
     odometry: Option<Publisher<Odometry>>,
     truth: Publisher<Vector3Stamped>,
+    /// This node's failed publishes.
+    tally: Arc<PublishTally>,
 }
 
 impl SimIo {
-    fn new(node: &mut RosNode, config: &SimConfig) -> Result<Self, RosError> {
+    fn new(
+        node: &mut RosNode,
+        config: &SimConfig,
+        tally: Arc<PublishTally>,
+    ) -> Result<Self, RosError> {
         Ok(Self {
             heading_ref: subscribe(node, topics::SIM_HEADING_REF)?,
             surge_ref: subscribe(node, topics::SIM_SURGE_REF)?,
@@ -156,6 +174,7 @@ impl SimIo {
                 None
             },
             truth: advertise(node, topics::CURRENT_TRUTH)?,
+            tally,
         })
     }
 
@@ -198,9 +217,10 @@ impl SimIo {
     fn publish_clock_and_truth(&self, s: &SimOutput, clock: Option<&Publisher<Clock>>) {
         let stamp = time_from_secs(s.t_s);
         if let Some(clock) = clock {
-            published("/clock", clock.publish(Clock { clock: stamp }));
+            self.tally
+                .check("/clock", clock.publish(Clock { clock: stamp }));
         }
-        published(
+        self.tally.check(
             "sim/current_truth",
             self.truth.publish(Vector3Stamped {
                 header: Header::new(stamp, FRAME_ID),
@@ -218,13 +238,13 @@ impl SimIo {
         let stamp = time_from_secs(s.t_s);
         let planar = |x: f64, y: f64| Vector3 { x, y, z: 0.0 };
         let m = &s.measured;
-        published(
+        self.tally.check(
             "nav/heading",
             self.heading.publish(Float64 {
                 data: m.heading_rad,
             }),
         );
-        published(
+        self.tally.check(
             "nav/relative_velocity",
             self.velocity.publish(TwistStamped {
                 // FRD content, so an FRD name (REP 103 reserves base_link for FLU).
@@ -240,11 +260,12 @@ impl SimIo {
             }),
         );
         if let Some(odometry) = &self.odometry {
-            published("nav/odometry", odometry.publish(rep105_odometry(s)));
+            self.tally
+                .check("nav/odometry", odometry.publish(rep105_odometry(s)));
         }
         // Position last: it triggers the guidance step, which then already
         // has this tick's heading and velocity.
-        published(
+        self.tally.check(
             "nav/position",
             self.position.publish(PointStamped {
                 header: Header::new(stamp, FRAME_ID),
@@ -335,11 +356,11 @@ async fn sim_loop(
         };
         tokio::select! {
             sig = signals.recv() => {
-                log::info!("{sig:?}: shutting down");
+                log::info!("{}: {sig:?}: shutting down", node.fully_qualified_name());
                 return Ok(LifeEnd::Exit);
             }
             r = tokio::time::timeout(wait, matched) => if r.is_err() {
-                log::warn!("no guidance matched within {:.1} s: starting anyway", wait.as_secs_f64());
+                log::warn!("{}: no guidance matched within {:.1} s: starting anyway", node.fully_qualified_name(), wait.as_secs_f64());
             }
         }
     }
@@ -371,7 +392,7 @@ async fn sim_loop(
             .map(|d| started + Duration::from_secs_f64(d.max(0.0)));
         tokio::select! {
             sig = signals.recv() => {
-                log::info!("{sig:?}: shutting down");
+                log::info!("{}: {sig:?}: shutting down", node.fully_qualified_name());
                 return Ok(LifeEnd::Exit);
             }
             _ = watchdog_timer.tick() => {

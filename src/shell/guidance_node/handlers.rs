@@ -10,7 +10,7 @@ use adaptive_los_ros::LogLevel;
 
 use super::super::frame_names::FrameNames;
 use super::super::input_log::{log_input, ros_level, LogKey};
-use super::super::{convert, lock, now_s, published, topics};
+use super::super::{convert, lock, now_s, topics};
 use super::{GuidanceIo, MessageInfo, ReadError, DROP_LOG_PERIOD_S};
 use adaptive_los_logic::guidance::{GuidanceLogic, Input, Mission, NoStep, NodeEvent};
 use adaptive_los_logic::rate_limit::{RateLimiter, Verdict};
@@ -61,7 +61,7 @@ impl<'a> LoopState<'a> {
                 _ => convert::PathState::Accepted(g.config().path_ne().map_or(0, |p| p.len() / 2)),
             }
         };
-        published(
+        io.tally.check(
             "path_status",
             io.path_status
                 .publish(convert::path_status(&fqn, None, &start_status)),
@@ -190,7 +190,7 @@ impl<'a> LoopState<'a> {
                 convert::PathState::Rejected(e.to_string())
             }
         };
-        published(
+        self.io.tally.check(
             "path_status",
             self.io
                 .path_status
@@ -235,9 +235,7 @@ impl<'a> LoopState<'a> {
         };
         report.values.push((
             "publish_failures".to_string(),
-            super::super::PUBLISH_FAILURES
-                .load(std::sync::atomic::Ordering::Relaxed)
-                .to_string(),
+            self.io.tally.failures().to_string(),
         ));
         report.values.push((
             "upstream_log_lines_suppressed".to_string(),
@@ -276,7 +274,7 @@ impl<'a> LoopState<'a> {
                 LogKey::Event(_) => {}
             }
         }
-        published(
+        self.io.tally.check(
             "/diagnostics",
             self.io.diagnostics.publish(convert::diagnostic_array(
                 &self.diag_name,
@@ -320,7 +318,7 @@ impl<'a> LoopState<'a> {
             Err(n) => log::trace!("no step: {n:?}"),
         }
         if events.contains(&NodeEvent::RouteComplete) {
-            published(
+            self.io.tally.check(
                 "path_status",
                 self.io.path_status.publish(convert::path_status(
                     &self.fqn,
@@ -340,7 +338,7 @@ impl<'a> LoopState<'a> {
             (g.estimate_report(now_s(self.node)), g.config().output_frame)
         };
         if let Some(e) = report {
-            published(
+            self.io.tally.check(
                 "current/status",
                 self.io
                     .current_status

@@ -71,6 +71,15 @@ pub enum ArgsError {
     /// A parameter file problem.
     #[error(transparent)]
     ParamsFile(#[from] ParamsFileError),
+    /// A `--fleet` member name that is not one namespace token.
+    #[error("fleet member {name:?}: {source}")]
+    FleetMember {
+        /// The name as given.
+        name: String,
+        /// Why.
+        #[source]
+        source: NameError,
+    },
     /// Node name, namespace or topic name invalid.
     #[error(transparent)]
     Name(#[from] NameError),
@@ -131,6 +140,15 @@ pub struct RosArgs {
     /// Arguments outside `--ros-args … --`, including `argv[0]`: hand these
     /// to clap (`Cli::parse_from(&args.rest)`).
     pub rest: Vec<String>,
+}
+
+/// Where a node's namespace comes from when no `__ns` remap names it.
+#[derive(Clone, Copy)]
+enum Namespace<'a> {
+    /// The program's default, replaced by `__ns`.
+    Default(&'a str),
+    /// A fleet member's name, under `__ns` (or `/`).
+    Member(&'a str),
 }
 
 /// Raw parse state before the node's identity is known.
@@ -199,12 +217,57 @@ impl RosArgs {
         I: IntoIterator<Item = S>,
         S: Into<String>,
     {
+        RosArgs::parse_as(
+            argv,
+            default_node_name,
+            Namespace::Default(default_namespace),
+        )
+    }
+
+    /// [`RosArgs::parse`] for one node of several in a process (a fleet,
+    /// as a component container hosts them): its namespace is `member`
+    /// under the namespace `-r __ns:=` gives, or under the root namespace
+    /// without one (`/boat2`, or `/fleet/boat2` with `-r __ns:=/fleet`).
+    /// Parameter files, `-p`, remaps and `--log-level` then select the
+    /// node by that name, as for a node of its own.
+    ///
+    /// # Errors
+    /// As [`RosArgs::parse`], and a `member` that is not one namespace
+    /// token (letters, digits, `_`; not starting with a digit).
+    pub fn parse_member<I, S>(
+        argv: I,
+        default_node_name: &str,
+        member: &str,
+    ) -> Result<RosArgs, ArgsError>
+    where
+        I: IntoIterator<Item = S>,
+        S: Into<String>,
+    {
+        names::validate_node_name(member).map_err(|source| ArgsError::FleetMember {
+            name: member.to_string(),
+            source,
+        })?;
+        RosArgs::parse_as(argv, default_node_name, Namespace::Member(member))
+    }
+
+    fn parse_as<I, S>(
+        argv: I,
+        default_node_name: &str,
+        default_namespace: Namespace<'_>,
+    ) -> Result<RosArgs, ArgsError>
+    where
+        I: IntoIterator<Item = S>,
+        S: Into<String>,
+    {
         let raw = parse_raw(argv.into_iter().map(Into::into))?;
 
         // Identity: node name and namespace (last applicable rule wins).
         names::validate_node_name(default_node_name)?;
         let mut node_name = default_node_name.to_string();
-        let mut namespace = names::normalize_namespace(default_namespace)?;
+        let mut namespace = names::normalize_namespace(match default_namespace {
+            Namespace::Default(ns) => ns,
+            Namespace::Member(_) => "/",
+        })?;
         let applies = |r: &Remap| r.node.as_deref().is_none_or(|n| n == default_node_name);
         for r in raw.remaps.iter().filter(|r| applies(r)) {
             match r.from.as_str() {
@@ -215,6 +278,9 @@ impl RosArgs {
                 "__ns" => namespace = names::normalize_namespace(&r.to)?,
                 _ => {}
             }
+        }
+        if let Namespace::Member(member) = default_namespace {
+            namespace = names::normalize_namespace(&names::node_fqn(&namespace, member))?;
         }
         let fqn = names::node_fqn(&namespace, &node_name);
         let node_matches = |n: &str| n == default_node_name || n == node_name || n == fqn;

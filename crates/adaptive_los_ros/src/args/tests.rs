@@ -301,3 +301,53 @@ fn non_utf8_is_rejected() {
     let e = RosArgs::parse_os([std::ffi::OsString::from("p"), bad], "guidance", "/").unwrap_err();
     assert!(matches!(e, ArgsError::NotUtf8(_)));
 }
+
+#[test]
+fn fleet_members_take_their_own_namespace_parameters_and_remaps() {
+    let f = temp_yaml(
+        "/**/guidance:\n  ros__parameters:\n    gain: 1.0\n\
+         /boat2/guidance:\n  ros__parameters:\n    gain: 2.0\n",
+    );
+    let path = f.path().to_str().unwrap();
+    let argv = |extra: &[&'static str]| {
+        let mut v = vec!["p", "--fleet", "boat1,boat2", "--ros-args", "--params-file"];
+        v.push(path);
+        v.extend_from_slice(extra);
+        v.into_iter().map(String::from).collect::<Vec<_>>()
+    };
+    let extra = [
+        "-p",
+        "/boat1/guidance:rate:=5",
+        "-r",
+        "/boat2/guidance:out:=/shared/out",
+    ];
+    let one = RosArgs::parse_member(argv(&extra), "guidance", "boat1").unwrap();
+    let two = RosArgs::parse_member(argv(&extra), "guidance", "boat2").unwrap();
+    assert_eq!(one.fully_qualified_name(), "/boat1/guidance");
+    assert_eq!(two.fully_qualified_name(), "/boat2/guidance");
+    assert_eq!(one.logger_name(), "boat1.guidance");
+    // The wildcard section for all, the exact one for boat2 only.
+    assert_eq!(one.param("gain"), Some(&ParamValue::Double(1.0)));
+    assert_eq!(two.param("gain"), Some(&ParamValue::Double(2.0)));
+    // A -p and a remap prefixed with one member's name are that member's.
+    assert_eq!(one.param("rate"), Some(&ParamValue::Integer(5)));
+    assert_eq!(two.param("rate"), None);
+    assert_eq!(one.resolve_topic("out").unwrap(), "/boat1/out");
+    assert_eq!(two.resolve_topic("out").unwrap(), "/shared/out");
+    // Program arguments stay for the program.
+    assert_eq!(one.rest, ["p", "--fleet", "boat1,boat2"]);
+
+    // Under a namespace `__ns` gives.
+    let nested = RosArgs::parse_member(
+        ["p", "--ros-args", "-r", "__ns:=/fleet"],
+        "guidance",
+        "boat7",
+    )
+    .unwrap();
+    assert_eq!(nested.fully_qualified_name(), "/fleet/boat7/guidance");
+
+    for bad in ["", "a/b", "7boat", "bo-at"] {
+        let e = RosArgs::parse_member(["p"], "guidance", bad).unwrap_err();
+        assert!(matches!(e, ArgsError::FleetMember { .. }), "{bad}: {e}");
+    }
+}
