@@ -3,7 +3,8 @@
 //!
 //! Each member is the node it would be in a process of its own (its name,
 //! namespace, parameters, services, lifecycle, diagnostics, its own logic
-//! behind its own lock), run as a task of the one runtime. What they share
+//! behind its own lock), run side by side in the process's one event loop
+//! (the thread a lone node's loop runs on). What they share
 //! is the context: one DDS participant (or one Zenoh session) for the
 //! process, so discovery grows with the processes, not with the nodes. A
 //! member whose logic panics, or that fails, ends alone; the others go on,
@@ -113,9 +114,9 @@ impl ContextSource {
 }
 
 /// Runs the members, named by their fully qualified names, until each has
-/// ended: a lone node directly (its error is the process's), a fleet as
-/// one task each, so that one member's panic or failure ends that member
-/// only.
+/// ended: a lone node directly (its error is the process's), a fleet side
+/// by side, each behind its own `catch_unwind`, so that one member's panic
+/// or failure ends that member only.
 ///
 /// # Errors
 /// The lone node's error; in a fleet, the first member's failure (logged
@@ -132,38 +133,22 @@ where
     }
     let names: Vec<String> = members.iter().map(|(n, _)| n.clone()).collect();
     log::info!("fleet of {}: {}", names.len(), names.join(", "));
-    // Local tasks, on the thread that runs the runtime, as a lone node's
-    // loop is (the nodes' futures hold the `!Send` borrows of their
-    // event loops).
-    tokio::task::LocalSet::new()
-        .run_until(supervise(names, members))
-        .await
-}
-
-/// Runs each member as a local task until all have ended; see [`run`].
-async fn supervise<F>(names: Vec<String>, members: Vec<(String, F)>) -> Result<(), NodeError>
-where
-    F: Future<Output = Result<(), NodeError>> + 'static,
-{
-    let mut tasks = tokio::task::JoinSet::new();
-    for (i, (_, member)) in members.into_iter().enumerate() {
-        tasks.spawn_local(
-            async move { (i, std::panic::AssertUnwindSafe(member).catch_unwind().await) },
-        );
-    }
+    // All members in this one future, on the thread that runs the
+    // runtime, as a lone node's loop is: the nodes' futures hold the
+    // `!Send` borrows of their event loops, and Zenoh's blocking calls
+    // (`block_in_place`) are allowed there but not in a `LocalSet`.
+    // `FuturesUnordered` polls only the members that were woken.
+    let mut running_members: futures::stream::FuturesUnordered<_> = members
+        .into_iter()
+        .enumerate()
+        .map(|(i, (_, member))| async move {
+            (i, std::panic::AssertUnwindSafe(member).catch_unwind().await)
+        })
+        .collect();
     let mut first_failure = None;
     let mut running = names.len();
-    while let Some(joined) = tasks.join_next().await {
+    while let Some((i, ended)) = futures::StreamExt::next(&mut running_members).await {
         running -= 1;
-        let (i, ended) = match joined {
-            Ok(ended) => ended,
-            // Only a cancelled task (the runtime going away) lands here:
-            // each member's panic is caught inside its task.
-            Err(e) => {
-                log::error!("fleet: a member's task ended unexpectedly: {e}");
-                continue;
-            }
-        };
         let name = &names[i];
         match ended {
             Ok(Ok(())) => log::info!("{name} ended; {running} of the fleet still run"),

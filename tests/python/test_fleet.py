@@ -193,6 +193,35 @@ def test_lifecycle_remaps_and_diagnostics_are_separate(session, container):
             life[b].destroy()
 
 
+def test_one_members_shutdown_ends_it_alone(session, container):
+    """lifecycle shutdown of boat3 ends boat3's node (it leaves the graph),
+    boat1 still answers, and the process runs on until its last node
+    ends."""
+    outs = Outputs(session, prefix="/boat1/guidance")
+    feed = NavFeed(session, outs, prefix="/boat1")
+    life = Lifecycle(session, "/boat3/los_guidance")
+    try:
+        assert life.change(label="shutdown")
+        session.spin_until(
+            lambda: ("/boat3", "los_guidance")
+            not in {(ns, n) for n, ns in session.node.get_node_names_and_namespaces()},
+            timeout=10.0,
+            what="boat3 leaving the graph",
+        )
+        assert container.proc.poll() is None, container.output()
+        assert any("/boat3/los_guidance ended; 2 of the fleet still run" in line for line in container.lines)
+        feed.wait_matched()
+        answer = Vessel().run(feed, 3)
+        assert all(math.isfinite(a) for a in answer)
+        assert ("/boat1", "los_guidance") in {
+            (ns, n) for n, ns in session.node.get_node_names_and_namespaces()
+        }
+    finally:
+        feed.destroy()
+        outs.destroy()
+        life.destroy()
+
+
 # The closed loop of two vessels: each pair's current from its own section.
 PAIRS = {"boat1": (1.0, -40.0), "boat2": (0.6, 120.0)}
 T_END_S = 250.0

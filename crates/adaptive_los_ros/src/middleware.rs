@@ -161,6 +161,16 @@ impl Context {
         }
     }
 
+    /// A number that changes with every change of the discovered writers
+    /// (the patched RustDDS's `discovery-query`); `None` on Zenoh.
+    pub fn discovered_writers_generation(&self) -> Option<u64> {
+        match self {
+            Context::Dds(c) => Some(c.domain_participant().discovered_writers_generation()),
+            #[cfg(feature = "zenoh")]
+            Context::Zenoh(_) => None,
+        }
+    }
+
     /// Whether a transient-local writer of `topic` (absolute) is in the
     /// participant's discovery data (see [`super::RosNode::latched_writer_seen`]);
     /// always on Zenoh, where durability cannot mismatch.
@@ -168,7 +178,10 @@ impl Context {
         match self {
             Context::Dds(c) => {
                 let dds_name = format!("rt{topic}");
-                c.domain_participant().discovered_writers().iter().any(|w| {
+                // In place (the patched RustDDS's `discovery-query`): a
+                // copy of every writer in the domain per call cost a
+                // fleet's container most of a core.
+                c.domain_participant().any_discovered_writer(|w| {
                     let t = &w.publication_topic_data;
                     t.topic_name == dds_name
                         && t.durability == Some(rustdds::policy::Durability::TransientLocal)

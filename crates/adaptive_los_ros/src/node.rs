@@ -35,6 +35,9 @@ pub struct RosNode {
     /// The parameter services, until [`RosNode::background`] takes them.
     param_services: Option<ParamServices>,
     logger_name: String,
+    /// Per topic, the discovery generation at which a look for a latched
+    /// writer found none ([`RosNode::latched_writer_seen`]).
+    latched_looks: std::sync::Mutex<std::collections::BTreeMap<String, u64>>,
 }
 
 impl RosNode {
@@ -73,6 +76,7 @@ impl RosNode {
             params,
             param_services,
             logger_name: args_logger,
+            latched_looks: Default::default(),
         })
     }
 
@@ -159,10 +163,27 @@ impl RosNode {
     /// volatile writer (rclpy's default) for every transient-local reader
     /// it meets. On Zenoh durability never mismatches, so the answer is
     /// always yes.
+    ///
+    /// Cheap to poll: while nothing in the participant's discovery data
+    /// changed since a look that found none, no look is made (a fleet's
+    /// container polls for each of its nodes).
     pub fn latched_writer_seen(&self, topic: &str) -> Result<bool, RosError> {
-        Ok(self
-            .context
-            .latched_writer_seen(&self.resolve_topic(topic)?))
+        let topic = self.resolve_topic(topic)?;
+        let generation = self.context.discovered_writers_generation();
+        let mut looks = self.latched_looks.lock().unwrap_or_else(|e| e.into_inner());
+        if generation.is_some() && looks.get(&topic).copied() == generation {
+            return Ok(false);
+        }
+        let seen = self.context.latched_writer_seen(&topic);
+        match generation {
+            Some(g) if !seen => {
+                looks.insert(topic, g);
+            }
+            _ => {
+                looks.remove(&topic);
+            }
+        }
+        Ok(seen)
     }
 
     /// Current value of a parameter.

@@ -617,6 +617,26 @@ impl DomainParticipant {
     self.dpi.lock().unwrap().discovered_writers()
   }
 
+  // PATCH(discovery-query): a question about the discovered writers,
+  // answered in place: `discovered_writers` copies every one of them
+  // (topic names, type names, QoS, locators), which a caller that polls
+  // one fact (is there a transient-local writer of this topic?) pays for
+  // on every call, for every endpoint of every participant in the domain.
+  /// Whether any Writer discovered over the DDS network satisfies `pred`,
+  /// looked at in the discovery database itself (nothing is copied; the
+  /// database is read-locked while `pred` runs, so keep it short).
+  pub fn any_discovered_writer(&self, pred: impl FnMut(&DiscoveredWriterData) -> bool) -> bool {
+    self.dpi.lock().unwrap().any_discovered_writer(pred)
+  }
+
+  // PATCH(discovery-query)
+  /// A number that changes whenever the set of discovered Writers (or one
+  /// of them) changes: equal numbers mean the answer of
+  /// [`Self::any_discovered_writer`] cannot have changed in between.
+  pub fn discovered_writers_generation(&self) -> u64 {
+    self.dpi.lock().unwrap().discovered_writers_generation()
+  }
+
   /// Manually asserts liveliness, affecting all writers with
   /// LIVELINESS QoS of MANUAL_BY_PARTICIPANT created by
   /// this particular participant.
@@ -1090,6 +1110,15 @@ impl DomainParticipantDisc {
 
   pub fn discovered_writers(&self) -> Vec<DiscoveredWriterData> {
     self.dpi.discovered_writers()
+  }
+
+  // PATCH(discovery-query)
+  pub fn any_discovered_writer(&self, pred: impl FnMut(&DiscoveredWriterData) -> bool) -> bool {
+    self.dpi.any_discovered_writer(pred)
+  }
+
+  pub fn discovered_writers_generation(&self) -> u64 {
+    self.dpi.discovered_writers_generation()
   }
 
   pub(crate) fn dds_cache(&self) -> Arc<RwLock<DDSCache>> {
@@ -1723,6 +1752,25 @@ impl DomainParticipantInner {
     db.get_all_external_topic_writers().cloned().collect()
   }
 
+  // PATCH(discovery-query)
+  pub fn any_discovered_writer(&self, pred: impl FnMut(&DiscoveredWriterData) -> bool) -> bool {
+    let db = self.discovery_db.read().unwrap_or_else(|e| {
+      panic!("RustDDS internal bug: DiscoveryDB is poisoned after a prior panic: {e:?}")
+    });
+
+    let found = db.get_all_external_topic_writers().any(pred);
+    found
+  }
+
+  // PATCH(discovery-query)
+  pub fn discovered_writers_generation(&self) -> u64 {
+    let db = self.discovery_db.read().unwrap_or_else(|e| {
+      panic!("RustDDS internal bug: DiscoveryDB is poisoned after a prior panic: {e:?}")
+    });
+
+    db.external_topic_writers_generation()
+  }
+
   pub(crate) fn status_channel_receiver(
     &self,
   ) -> &StatusChannelReceiver<DomainParticipantStatusEvent> {
@@ -1795,6 +1843,57 @@ mod tests {
     test::{random_data::RandomData, test_domain::test_domain_id},
   };
   use super::DomainParticipant;
+
+  // PATCH(discovery-query)
+  #[test]
+  fn any_discovered_writer_answers_in_place_what_the_snapshot_says() {
+    use super::DiscoveredWriterData;
+    use crate::dds::qos::{policy, QosPolicyBuilder};
+    let domain = test_domain_id(48);
+    let a = DomainParticipant::new(domain).expect("participant a");
+    let b = DomainParticipant::new(domain).expect("participant b");
+    let latched = QosPolicyBuilder::new()
+      .durability(policy::Durability::TransientLocal)
+      .reliability(policy::Reliability::Reliable {
+        max_blocking_time: crate::Duration::from_millis(100),
+      })
+      .build();
+    let topic = a
+      .create_topic(
+        "rt/discovery_query".to_string(),
+        "RandomData".to_string(),
+        &latched,
+        TopicKind::WithKey,
+      )
+      .expect("topic");
+    let publisher = a.create_publisher(&latched).expect("publisher");
+    let _writer = publisher
+      .create_datawriter::<RandomData, CDRSerializerAdapter<RandomData, LittleEndian>>(&topic, None)
+      .expect("writer");
+    let is_latched_writer = |w: &DiscoveredWriterData| {
+      w.publication_topic_data.topic_name == "rt/discovery_query"
+        && w.publication_topic_data.durability == Some(policy::Durability::TransientLocal)
+    };
+    let before = b.discovered_writers_generation();
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(20);
+    while !b.any_discovered_writer(is_latched_writer) {
+      assert!(
+        std::time::Instant::now() < deadline,
+        "b never discovered a's transient-local writer"
+      );
+      std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    // The same answer as the copied snapshot, for a match and a miss.
+    assert!(b.discovered_writers().iter().any(is_latched_writer));
+    let other_topic =
+      |w: &DiscoveredWriterData| w.publication_topic_data.topic_name == "rt/none";
+    assert!(!b.any_discovered_writer(other_topic));
+    assert!(!b.discovered_writers().iter().any(other_topic));
+    // The writer's arrival changed the generation.
+    assert_ne!(b.discovered_writers_generation(), before);
+    // Only remote writers are in it, as in discovered_writers.
+    assert!(!a.any_discovered_writer(is_latched_writer));
+  }
 
   // TODO: improve basic test when more or the structure is known
   #[test]

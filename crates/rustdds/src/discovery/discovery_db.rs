@@ -68,6 +68,10 @@ pub(crate) struct DiscoveryDB {
   // remote readers and writers (via discovery)
   external_topic_readers: BTreeMap<GUID, DiscoveredReaderData>,
   external_topic_writers: BTreeMap<GUID, DiscoveredWriterData>,
+  // PATCH(discovery-query): bumped on every change of
+  // external_topic_writers, so a poller can tell "nothing changed since I
+  // last looked" without looking.
+  external_topic_writers_generation: u64,
 
   // These are "attic" storages for readers and writers whose participant
   // was lost due to time-out. If we have a
@@ -141,6 +145,7 @@ impl DiscoveryDB {
       local_topic_readers: BTreeMap::new(),
       external_topic_readers: BTreeMap::new(),
       external_topic_writers: BTreeMap::new(),
+      external_topic_writers_generation: 0,
       external_topic_readers_attic: BTreeMap::new(),
       external_topic_writers_attic: BTreeMap::new(),
       attic_order: std::collections::VecDeque::new(),
@@ -201,6 +206,7 @@ impl DiscoveryDB {
         &mut self.external_topic_writers_attic,
         &mut self.external_topic_writers,
       );
+      self.external_topic_writers_generation += 1; // PATCH(discovery-query)
       self.attic_order.retain(|p| *p != guid.prefix); // PATCH(attic-bound)
     }
 
@@ -255,6 +261,7 @@ impl DiscoveryDB {
         &mut self.external_topic_writers,
         &mut self.external_topic_writers_attic,
       );
+      self.external_topic_writers_generation += 1; // PATCH(discovery-query)
       // PATCH(attic-bound): the attic used to keep every participant that
       // ever timed out; keep the most recent ATTIC_MAX_PARTICIPANTS.
       self.attic_order.retain(|p| *p != guid_prefix);
@@ -331,10 +338,12 @@ impl DiscoveryDB {
     for guid in to_remove {
       self.external_topic_writers.remove(&guid);
     }
+    self.external_topic_writers_generation += 1; // PATCH(discovery-query)
   }
 
   pub fn remove_topic_writer(&mut self, guid: GUID) {
     self.external_topic_writers.remove(&guid);
+    self.external_topic_writers_generation += 1; // PATCH(discovery-query)
     // PATCH(topic-data-of-lost-participants)
     self.forget_topic_data(|g| *g == guid);
   }
@@ -554,6 +563,7 @@ impl DiscoveryDB {
     };
 
     self.external_topic_writers.insert(guid, enriched.clone());
+    self.external_topic_writers_generation += 1; // PATCH(discovery-query)
     debug!("External writer: {enriched:?}");
 
     // Now the topic update:
@@ -746,6 +756,11 @@ impl DiscoveryDB {
 
   pub fn get_all_external_topic_writers(&self) -> impl Iterator<Item = &DiscoveredWriterData> {
     self.external_topic_writers.values()
+  }
+
+  // PATCH(discovery-query)
+  pub fn external_topic_writers_generation(&self) -> u64 {
+    self.external_topic_writers_generation
   }
 
   // Note:
