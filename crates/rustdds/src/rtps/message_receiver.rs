@@ -110,6 +110,11 @@ impl Default for MessageReceiverState<'_> {
 /// Entities. (See RTPS spec Section 8.3.7)
 pub(crate) struct MessageReceiver {
   pub available_readers: BTreeMap<EntityId, Reader>,
+  // PATCH(unknown-reader-index): the readers that take a writer's
+  // submessages sent to ENTITYID_UNKNOWN, per sending writer entity id, as
+  // of MATCHED_WRITERS_GENERATION = unknown_targets_generation.
+  unknown_targets: BTreeMap<EntityId, Vec<EntityId>>,
+  unknown_targets_generation: u64,
   // GuidPrefix sent in this channel needs to be RTPSMessage source_guid_prefix. Writer needs this
   // to locate RTPSReaderProxy if negative acknack.
   acknack_sender: WakeSender<(GuidPrefix, AckSubmessage)>,
@@ -153,6 +158,8 @@ impl MessageReceiver {
   ) -> Self {
     Self {
       available_readers: BTreeMap::new(),
+      unknown_targets: BTreeMap::new(),
+      unknown_targets_generation: u64::MAX,
       acknack_sender,
       spdp_liveness_sender,
       security_plugins,
@@ -222,12 +229,52 @@ impl MessageReceiver {
       Entry::Occupied(_) => warn!("Already have Reader {eid:?} - not adding."),
       Entry::Vacant(e) => {
         e.insert(new_reader);
+        crate::rtps::reader::matched_writers_changed(); // PATCH(unknown-reader-index)
       }
     }
   }
 
   pub fn remove_reader(&mut self, old_reader_guid: GUID) -> Option<Reader> {
+    crate::rtps::reader::matched_writers_changed(); // PATCH(unknown-reader-index)
     self.available_readers.remove(&old_reader_guid.entity_id)
+  }
+
+  // PATCH(unknown-reader-index): what the walk below computed for every
+  // submessage, kept until a reader or a reader's matched writers change.
+  fn unknown_receiver_targets(&mut self, sending_writer_entity_id: EntityId) -> Vec<EntityId> {
+    let generation =
+      crate::rtps::reader::MATCHED_WRITERS_GENERATION.load(std::sync::atomic::Ordering::Relaxed);
+    if generation != self.unknown_targets_generation {
+      self.unknown_targets.clear();
+      self.unknown_targets_generation = generation;
+    }
+    if let Some(targets) = self.unknown_targets.get(&sending_writer_entity_id) {
+      return targets.clone();
+    }
+    let targets: Vec<EntityId> = self
+      .available_readers
+      .values()
+      .filter(|target_reader| {
+        // Reader must contain the writer
+        target_reader.contains_writer(sending_writer_entity_id)
+          // But there are two exceptions:
+          // 1. SPDP reader must read from unknown SPDP writers
+          //  TODO: This logic here is uglyish. Can we just inject a
+          //  presupposed writer (proxy) to the built-in reader as it is created?
+          || (sending_writer_entity_id == EntityId::SPDP_BUILTIN_PARTICIPANT_WRITER
+            && target_reader.entity_id() == EntityId::SPDP_BUILTIN_PARTICIPANT_READER)
+          // 2. ParticipantStatelessReader does not contain any writers, since it is stateless
+          || (sending_writer_entity_id == EntityId::P2P_BUILTIN_PARTICIPANT_STATELESS_WRITER
+            && target_reader.entity_id() == EntityId::P2P_BUILTIN_PARTICIPANT_STATELESS_READER)
+      })
+      .map(Reader::entity_id)
+      .collect();
+    // Bounded: one entry per remote writer entity id seen since the last
+    // change (entity ids repeat across participants).
+    self
+      .unknown_targets
+      .insert(sending_writer_entity_id, targets.clone());
+    targets
   }
 
   pub fn reader_mut(&mut self, reader_id: EntityId) -> Option<&mut Reader> {
@@ -400,23 +447,9 @@ impl MessageReceiver {
             if receiver_entity_id == EntityId::UNKNOWN {
               let sending_writer_entity_id = submessage.sender_entity_id();
 
-              let available_target_entity_ids: Vec<EntityId> = self
-                .available_readers
-                .values()
-                .filter(|target_reader| {
-                  // Reader must contain the writer
-                  target_reader.contains_writer(sending_writer_entity_id)
-                    // But there are two exceptions:
-                    // 1. SPDP reader must read from unknown SPDP writers
-                    //  TODO: This logic here is uglyish. Can we just inject a
-                    //  presupposed writer (proxy) to the built-in reader as it is created?
-                    || (sending_writer_entity_id == EntityId::SPDP_BUILTIN_PARTICIPANT_WRITER
-                      && target_reader.entity_id() == EntityId::SPDP_BUILTIN_PARTICIPANT_READER)
-                    // 2. ParticipantStatelessReader does not contain any writers, since it is stateless
-                    || (sending_writer_entity_id == EntityId::P2P_BUILTIN_PARTICIPANT_STATELESS_WRITER
-                      && target_reader.entity_id() == EntityId::P2P_BUILTIN_PARTICIPANT_STATELESS_READER)
-                })
-                .map(Reader::entity_id).collect();
+              // PATCH(unknown-reader-index)
+              let available_target_entity_ids =
+                self.unknown_receiver_targets(sending_writer_entity_id);
 
               match security_plugins_clone {
                 None => {

@@ -68,6 +68,18 @@ pub(crate) enum TimedEvent {
   DeadlineMissedCheck,
 }
 
+// PATCH(unknown-reader-index): counts every change of any reader's set of
+// matched writers in this process, so that the message receiver can keep
+// the answer to "which local readers take a submessage from writer X sent
+// to ENTITYID_UNKNOWN" until it changes, instead of walking every reader
+// (and each one's matched writers) for every such submessage.
+pub(crate) static MATCHED_WRITERS_GENERATION: std::sync::atomic::AtomicU64 =
+  std::sync::atomic::AtomicU64::new(0);
+
+pub(crate) fn matched_writers_changed() {
+  MATCHED_WRITERS_GENERATION.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+}
+
 // Some pieces necessary to construct a reader.
 // These can be sent between threads, whereas a Reader cannot.
 pub(crate) struct ReaderIngredients {
@@ -461,6 +473,7 @@ impl Reader {
       0
     } else {
       self.matched_writers.insert(proxy.remote_writer_guid, proxy);
+      matched_writers_changed(); // PATCH(unknown-reader-index)
       1
     }
   }
@@ -468,6 +481,7 @@ impl Reader {
   pub fn remove_writer_proxy(&mut self, writer_guid: GUID) {
     if self.matched_writers.contains_key(&writer_guid) {
       self.matched_writers.remove(&writer_guid);
+      matched_writers_changed(); // PATCH(unknown-reader-index)
       self
         .acquire_the_topic_cache_guard()
         .forget_reliable_writer(writer_guid);
