@@ -38,6 +38,8 @@ from test_nodes_lifecycle import ACTIVE, DEACTIVATE, INACTIVE, Lifecycle, Vessel
 DOMAIN = 77
 BOATS = ("boat1", "boat2", "boat3")
 UP = re.compile(r"\s(/\S*) up: ")
+# Each boat's vessel, shared by the tests of the module's one container.
+VESSELS = {b: Vessel() for b in BOATS}
 
 
 def start_fleet(binary, names, *ros_args, domain=DOMAIN):
@@ -145,7 +147,7 @@ def test_lifecycle_remaps_and_diagnostics_are_separate(session, container):
 
     diag_sub = session.node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, 50)
     feeds = {b: NavFeed(session, outs[b], prefix=f"/{b}") for b in BOATS}
-    vessels = {b: Vessel() for b in BOATS}
+    vessels = VESSELS
     life = {b: Lifecycle(session, f"/{b}/los_guidance") for b in BOATS}
     try:
         for b in BOATS:
@@ -208,10 +210,17 @@ def test_one_members_shutdown_ends_it_alone(session, container):
             timeout=10.0,
             what="boat3 leaving the graph",
         )
+        session.spin_until(
+            lambda: any("/boat3/los_guidance ended; 2 of the fleet still run" in line for line in container.lines),
+            timeout=10.0,
+            what="the container's line that boat3 ended",
+        )
         assert container.proc.poll() is None, container.output()
-        assert any("/boat3/los_guidance ended; 2 of the fleet still run" in line for line in container.lines)
         feed.wait_matched()
-        answer = Vessel().run(feed, 3)
+        # boat1's vessel goes on from where the test before left it (the
+        # node takes no position older than its last, nor a gap over
+        # max_step_s).
+        answer = VESSELS["boat1"].run(feed, 3)
         assert all(math.isfinite(a) for a in answer)
         assert ("/boat1", "los_guidance") in {
             (ns, n) for n, ns in session.node.get_node_names_and_namespaces()

@@ -1891,8 +1891,12 @@ mod tests {
     assert!(!b.discovered_writers().iter().any(other_topic));
     // The writer's arrival changed the generation.
     assert_ne!(b.discovered_writers_generation(), before);
-    // Only remote writers are in it, as in discovered_writers.
-    assert!(!a.any_discovered_writer(is_latched_writer));
+    // On the writer's own participant too, the same answer as the
+    // snapshot (which may hold its own endpoints, seen by reflection).
+    assert_eq!(
+      a.any_discovered_writer(is_latched_writer),
+      a.discovered_writers().iter().any(is_latched_writer)
+    );
   }
 
   // TODO: improve basic test when more or the structure is known
