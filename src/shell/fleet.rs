@@ -137,12 +137,17 @@ where
     // runtime, as a lone node's loop is: the nodes' futures hold the
     // `!Send` borrows of their event loops, and Zenoh's blocking calls
     // (`block_in_place`) are allowed there but not in a `LocalSet`.
-    // `FuturesUnordered` polls only the members that were woken.
+    // `FuturesUnordered` polls only the members that were woken. Each
+    // member runs outside tokio's cooperative budget, which is per task:
+    // one task's 128 operations per turn shared by 50 nodes held the
+    // fleet below its rate (a member alone in its own process, or in a
+    // task of its own, has a whole budget).
     let mut running_members: futures::stream::FuturesUnordered<_> = members
         .into_iter()
         .enumerate()
         .map(|(i, (_, member))| async move {
-            (i, std::panic::AssertUnwindSafe(member).catch_unwind().await)
+            let caught = std::panic::AssertUnwindSafe(member).catch_unwind();
+            (i, tokio::task::unconstrained(caught).await)
         })
         .collect();
     let mut first_failure = None;
