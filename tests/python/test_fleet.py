@@ -49,7 +49,8 @@ def start_fleet(binary, names, *ros_args, domain=DOMAIN):
         env=node_env(domain),
         ready_pattern=UP.pattern,
     )
-    want = {f"/{n}/{'los_guidance' if 'guidance' in binary else 'vessel_sim'}" for n in names}
+    node_name = "los_guidance" if Path(binary).name.startswith("guidance") else "vessel_sim"
+    want = {f"/{n}/{node_name}" for n in names}
     deadline = time.monotonic() + 30.0
     while time.monotonic() < deadline:
         up = {m.group(1) for line in list(node.lines) if (m := UP.search(line))}
