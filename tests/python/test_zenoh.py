@@ -363,3 +363,55 @@ def test_a_late_joiner_gets_the_latched_outputs(closed_loop, client):
     # Section VI's waypoints come from the params file: accepted at start.
     assert (level, name) == (0, f"{GUIDANCE_NODE}: path") and message.startswith("accepted: "), (level, name, message)
     assert plain == [], "a volatile subscriber gets no history"
+
+
+def test_two_pairs_in_two_containers_over_zenoh(client, tmp_path):
+    """vessel_sim_node --fleet and guidance_node --fleet on Zenoh (one
+    session each): every pair learns its own current, heard by the exact
+    keys of a C++ subscriber; the same physics as test_fleet.py on DDS."""
+    from node_harness import SIM_PARAMS
+
+    pairs = {"boat1": (1.0, -40.0), "boat2": (0.6, 120.0)}
+    domain = DOMAIN + 1
+    sim_params = tmp_path / "fleet_sim.yaml"
+    sim_params.write_text(SIM_PARAMS.read_text() + "".join(
+        f"\n/{b}/vessel_sim:\n  ros__parameters:\n    current_speed_m_s: {s}\n    current_direction_deg: {d}\n"
+        for b, (s, d) in pairs.items()))
+    topics = {f"/{b}/guidance/{t}": ty for b in pairs for t, ty in (
+        ("current/speed", "std_msgs/msg/Float64"), ("current/direction", "std_msgs/msg/Float64"),
+        ("tracking_error", "geometry_msgs/msg/Vector3Stamped"))}
+    taps = Taps(client, domain, topics)
+
+    def start(binary, *ros_args):
+        node = RustNode([binary, "--fleet", ",".join(pairs), "--ros-args", *ros_args],
+                        env=zenoh_env(domain, PORT), ready_pattern=UP_PATTERN)
+        assert "no Zenoh backend" not in node.output(), "binaries built without --features zenoh"
+        return node
+
+    # One /clock per pair: `clock` under each member's namespace.
+    guidance = start(guidance_bin(), "--params-file", str(GUIDANCE_PARAMS), "-p", "use_sim_time:=true",
+                     "-r", "/clock:=clock")
+    sim = None
+    try:
+        sim = start(sim_bin(), "--params-file", str(sim_params), "-p", "time_scale:=10.0", "-r", "/clock:=clock")
+
+        def sim_time(b):
+            last = taps.latest(f"/{b}/guidance/tracking_error")
+            return vector3_stamped(last[2])[0] if last else 0.0
+
+        taps.wait(lambda: all(sim_time(b) >= T_END_S for b in pairs), 150.0,
+                  f"both pairs reaching {T_END_S} s over Zenoh")
+        for b, (speed, direction) in pairs.items():
+            got_speed = float64(taps.latest(f"/{b}/guidance/current/speed")[2])
+            got_dir = math.degrees(float64(taps.latest(f"/{b}/guidance/current/direction")[2]))
+            _, _, (xe, ye, _) = vector3_stamped(taps.latest(f"/{b}/guidance/tracking_error")[2])
+            print(f"{b} over Zenoh: Uc_hat={got_speed:.4f} m/s beta_c_hat={got_dir:.3f} deg; truth {speed} at {direction}")
+            assert abs(got_speed - speed) < 0.02, (b, got_speed)
+            assert abs(wrap_deg(got_dir - direction)) < 1.0, (b, got_dir)
+            assert abs(ye) < 0.1, (b, ye)
+        assert "panicked" not in guidance.output() + sim.output()
+    finally:
+        taps.close()
+        if sim is not None:
+            assert sim.stop() == 0, sim.output()
+        assert guidance.stop() == 0, guidance.output()
