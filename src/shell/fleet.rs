@@ -151,9 +151,8 @@ where
         })
         .collect();
     let mut first_failure = None;
-    let mut running = names.len();
     while let Some((i, ended)) = futures::StreamExt::next(&mut running_members).await {
-        running -= 1;
+        let running = running_members.len();
         let name = &names[i];
         match ended {
             Ok(Ok(())) => log::info!("{name} ended; {running} of the fleet still run"),
