@@ -21,7 +21,7 @@ if [[ "${PRIVATE_NET_INSIDE:-}" != 1 ]]; then
   for b in "$PLAIN" "$FEATURES"; do
     echo "== $(realpath --relative-to="$ROOT" "$b"): $(stat -c %s "$b") bytes"
     readelf -SW "$b" | sed 's/^ *\[ *[0-9]*\]//' | while read -r name _ _ _ size _; do
-      case $name in .text | .rodata | .rela.dyn | .data.rel.ro | .eh_frame) printf '   %-14s %8d kB\n' "$name" $((16#$size / 1024)) ;; esac
+      case $name in .text | .rodata | .rela.dyn | .relr.dyn | .data.rel.ro | .eh_frame) printf '   %-14s %8d kB\n' "$name" $((16#$size / 1024)) ;; esac
     done
   done
 fi
@@ -42,7 +42,7 @@ def fields(path):
 status, roll = fields(f"/proc/{pid}/status"), fields(f"/proc/{pid}/smaps_rollup")
 mb = lambda kb: int(kb) / 1024
 print(f"   VmRSS {mb(status['VmRSS']):.2f} MB = anon {mb(status['RssAnon']):.2f} + file {mb(status['RssFile']):.2f}; "
-      f"PSS {mb(roll['Pss']):.2f} MB; private dirty {mb(roll['Private_Dirty']):.2f} MB; threads {status['Threads']}")
+      f"PSS {mb(roll['Pss']):.2f} MB; threads {status['Threads']}")
 agg, cur = {}, None
 for line in open(f"/proc/{pid}/smaps"):
     m = re.match(r"^[0-9a-f]+-[0-9a-f]+ (\S+) \S+ \S+ \S+\s*(.*)$", line)
@@ -50,11 +50,13 @@ for line in open(f"/proc/{pid}/smaps"):
         path = m.group(2)
         name = f"binary {m.group(1)}" if path == binary else (path if path.startswith("[") else "libraries" if path else "[anon]")
         cur = agg.setdefault(name, [0, 0])
-    elif cur is not None and line.startswith(("Rss:", "Private_Dirty:")):
+    elif cur is not None and line.startswith(("Rss:", "Anonymous:")):
+        # Anonymous, not Private_Dirty: a page of a freshly linked binary
+        # is dirty in the page cache until written back, not private.
         cur[0 if line.startswith("Rss:") else 1] += int(line.split()[1])
 for name, (rss, dirty) in sorted(agg.items(), key=lambda kv: -kv[1][0]):
     if rss >= 100:
-        print(f"   {name:18s} resident {rss / 1024:6.2f} MB, dirty {dirty / 1024:6.2f} MB")
+        print(f"   {name:18s} resident {rss / 1024:6.2f} MB, private (copied on write) {dirty / 1024:6.2f} MB")
 PY
   kill -INT "$pid"
   wait "$pid" || true
