@@ -10,7 +10,10 @@ macro_rules! socketpair_bridge {
       use std::{
         io,
         io::{Read, Write},
-        sync::{Arc, Mutex},
+        sync::{
+          atomic::{AtomicBool, Ordering},
+          Arc, Mutex,
+        },
       };
       #[cfg(not(target_os = "windows"))]
       use std::os::fd::OwnedFd;
@@ -22,13 +25,22 @@ macro_rules! socketpair_bridge {
       #[cfg(not(target_os = "windows"))]
       use socketpair::{socketpair_stream, SocketpairStream};
 
+      // PATCH(poll-event-unregistered): until the Source is registered with
+      // a poll, nothing can wait on the pair, and `send` writes nothing.
+      // Before, every sample written to a reader's cache cost the event loop
+      // a write(2), also for readers read only through async streams (a ROS
+      // node's), whose pair is never registered: it filled up, and then each
+      // write failed, still a syscall on the way to the reader's waker.
+      // Registering writes one byte, so what was sent before is still seen.
       pub struct Source {
         rec: Mutex<$mio::net::TcpStream>,
+        sender: Sender,
       }
 
       #[derive(Clone)]
       pub struct Sender {
         send: Arc<Mutex<$mio::net::TcpStream>>,
+        registered: Arc<AtomicBool>,
       }
 
       #[cfg(not(target_os = "windows"))]
@@ -47,13 +59,16 @@ macro_rules! socketpair_bridge {
         let rec = $mio::net::TcpStream::from_std(std::net::TcpStream::from(OwnedFd::from(rec_sps)));
         let send =
           $mio::net::TcpStream::from_std(std::net::TcpStream::from(OwnedFd::from(send_sps)));
+        let sender = Sender {
+          send: Arc::new(Mutex::new(send)),
+          registered: Arc::new(AtomicBool::new(false)),
+        };
         Ok((
           Source {
             rec: Mutex::new(rec),
+            sender: sender.clone(),
           },
-          Sender {
-            send: Arc::new(Mutex::new(send)),
-          },
+          sender,
         ))
       }
 
@@ -69,18 +84,28 @@ macro_rules! socketpair_bridge {
         }
         let (send, _addr_send) = accepted?;
         debug!("IPC socket: {addr:#?} <-> {_addr_send:#?}");
+        let sender = Sender {
+          send: Arc::new(Mutex::new(send)),
+          registered: Arc::new(AtomicBool::new(false)),
+        };
         Ok((
           Source {
             rec: Mutex::new(rec),
+            sender: sender.clone(),
           },
-          Sender {
-            send: Arc::new(Mutex::new(send)),
-          },
+          sender,
         ))
       }
 
       impl Sender {
         pub fn send(&self) {
+          if !self.registered.load(Ordering::Acquire) {
+            return;
+          }
+          self.write_byte();
+        }
+
+        fn write_byte(&self) {
           match self.send.lock().unwrap().write(&[0xcc]) {
             Ok(_b) => {}
             Err(e) => info!("PollEventSender.send: {e}"),
@@ -112,7 +137,12 @@ macro_rules! socketpair_bridge {
             .rec
             .lock()
             .unwrap()
-            .register(registry, token, interests)
+            .register(registry, token, interests)?;
+          // Sends are written from now on; this byte stands for any that
+          // were skipped (a spurious wake-up at worst).
+          self.sender.registered.store(true, Ordering::Release);
+          self.sender.write_byte();
+          Ok(())
         }
 
         fn reregister(
@@ -309,5 +339,53 @@ impl mio_06::Evented for NotificationReceiver {
 
   fn deregister(&self, poll: &mio_06::Poll) -> std::io::Result<()> {
     self.legacy_receiver.deregister(poll)
+  }
+}
+
+#[cfg(test)]
+mod tests {
+  // PATCH(poll-event-unregistered): tests.
+  use std::time::Duration;
+
+  use super::*;
+
+  fn readable(poll: &mut mio1::Poll) -> bool {
+    let mut events = mio1::Events::with_capacity(4);
+    poll.poll(&mut events, Some(Duration::from_millis(50))).unwrap();
+    !events.is_empty()
+  }
+
+  #[test]
+  fn unregistered_source_costs_no_write_and_registering_reports_what_was_sent() {
+    let (mut source, sender) = make_poll_channel().unwrap();
+    for _ in 0..10_000 {
+      sender.send(); // would have filled the pair's buffer before
+    }
+    let mut poll = mio1::Poll::new().unwrap();
+    poll
+      .registry()
+      .register(&mut source, mio1::Token(7), mio1::Interest::READABLE)
+      .unwrap();
+    assert!(readable(&mut poll), "a send before registering is seen once registered");
+    source.drain();
+    assert!(!readable(&mut poll), "drained: nothing pending");
+  }
+
+  #[test]
+  fn registered_source_wakes_on_each_send_after_a_drain() {
+    let (mut source, sender) = make_poll_channel().unwrap();
+    let mut poll = mio1::Poll::new().unwrap();
+    poll
+      .registry()
+      .register(&mut source, mio1::Token(7), mio1::Interest::READABLE)
+      .unwrap();
+    assert!(readable(&mut poll));
+    source.drain();
+    for _ in 0..3 {
+      sender.send();
+      assert!(readable(&mut poll), "each send after a drain wakes the poll");
+      source.drain();
+      assert!(!readable(&mut poll));
+    }
   }
 }

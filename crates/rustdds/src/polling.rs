@@ -10,7 +10,10 @@
 
 use std::{
   collections::BTreeMap,
-  sync::{mpsc, Arc, OnceLock},
+  sync::{
+    atomic::{AtomicBool, Ordering},
+    mpsc, Arc, OnceLock,
+  },
   time::{Duration, Instant},
 };
 
@@ -21,15 +24,24 @@ use crate::structure::guid::EntityId;
 /// One waker for one `Poll`. Share clones freely. `wake` before [`install`](Self::install)
 /// is a no-op; the event loop drains its queues once after installing so anything
 /// enqueued earlier is still observed.
+///
+/// PATCH(coalesced-loop-wake): a wake while an earlier one is still pending
+/// (not yet followed by [`disarm`](Self::disarm)) writes nothing. Every
+/// DataWriter write rings this waker, and each ring was one write(2) to the
+/// eventfd: a node that publishes six topics per step made six syscalls, five
+/// of them while the loop was already due to wake. The loop disarms before it
+/// drains its queues, so anything queued after a skipped wake is drained.
 #[derive(Clone)]
 pub(crate) struct LoopWaker {
   slot: Arc<OnceLock<Waker>>,
+  pending: Arc<AtomicBool>,
 }
 
 impl LoopWaker {
   pub(crate) fn new() -> Self {
     Self {
       slot: Arc::new(OnceLock::new()),
+      pending: Arc::new(AtomicBool::new(false)),
     }
   }
 
@@ -45,10 +57,22 @@ impl LoopWaker {
 
   pub(crate) fn wake(&self) {
     if let Some(waker) = self.slot.get() {
+      if self.pending.swap(true, Ordering::AcqRel) {
+        return; // PATCH(coalesced-loop-wake): the loop is due to wake anyway
+      }
       if let Err(e) = waker.wake() {
+        self.pending.store(false, Ordering::Release);
         log::debug!("LoopWaker::wake: {e}");
       }
     }
+  }
+
+  /// PATCH(coalesced-loop-wake): the loop calls this before it drains its
+  /// queues; the next `wake` after it writes to the poll again. The swap
+  /// (acquire) makes every item queued before a skipped wake visible to the
+  /// drain that follows.
+  pub(crate) fn disarm(&self) {
+    self.pending.swap(false, Ordering::AcqRel);
   }
 }
 
@@ -332,5 +356,48 @@ pub(crate) fn timeout_until(deadline: Option<Instant>, cap: Duration) -> Duratio
       }
     }
     None => cap,
+  }
+}
+
+#[cfg(test)]
+mod tests {
+  // PATCH(coalesced-loop-wake): tests.
+  use super::*;
+
+  fn woke(poll: &mut Poll) -> bool {
+    let mut events = mio1::Events::with_capacity(4);
+    poll.poll(&mut events, Some(Duration::from_millis(50))).unwrap();
+    !events.is_empty()
+  }
+
+  #[test]
+  fn wakes_coalesce_until_the_loop_disarms() {
+    let mut poll = Poll::new().unwrap();
+    let waker = LoopWaker::new();
+    waker.wake(); // before install: nothing, and nothing left pending
+    waker.install(&poll, Token(1)).unwrap();
+    waker.wake();
+    assert!(woke(&mut poll));
+    waker.wake(); // still pending: no second write
+    assert!(!woke(&mut poll));
+    waker.disarm();
+    waker.wake();
+    assert!(woke(&mut poll), "a wake after disarm reaches the poll");
+  }
+
+  #[test]
+  fn an_item_queued_behind_a_skipped_wake_is_drained_after_disarm() {
+    let mut poll = Poll::new().unwrap();
+    let waker = LoopWaker::new();
+    waker.install(&poll, Token(1)).unwrap();
+    let (tx, rx) = wake_channel::<u32>(8, &waker);
+    tx.try_send(1).unwrap();
+    tx.try_send(2).unwrap(); // its wake is skipped
+    assert!(woke(&mut poll));
+    waker.disarm();
+    assert_eq!(rx.try_recv().ok(), Some(1));
+    assert_eq!(rx.try_recv().ok(), Some(2));
+    tx.try_send(3).unwrap();
+    assert!(woke(&mut poll));
   }
 }

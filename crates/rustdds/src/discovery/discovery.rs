@@ -752,6 +752,8 @@ impl Discovery {
       // command and liveness tokens every iteration is cheap when the queues
       // are empty, and it also catches anything enqueued before the waker
       // was installed.
+      // PATCH(coalesced-loop-wake): wakes after this point reach the poll again.
+      self.waker.disarm();
       let mut tokens = vec![
         DISCOVERY_COMMAND_TOKEN,
         SPDP_LIVENESS_TOKEN,

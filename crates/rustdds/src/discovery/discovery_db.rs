@@ -1027,6 +1027,54 @@ mod tests {
     // TODO: more tests :)
   }
 
+  // PATCH(unicast-user-data): tests.
+  #[test]
+  fn user_readers_and_the_participant_announce_user_traffic_on_unicast_only() {
+    use crate::{
+      discovery::spdp_participant_data::SpdpDiscoveredParticipantData,
+      serialization::CDRDeserializerAdapter,
+    };
+    let dp = DomainParticipant::new(test_domain_id(49)).expect("participant");
+    let topic = dp
+      .create_topic(
+        "UnicastOnly".to_string(),
+        "RandomData".to_string(),
+        &QosPolicies::qos_none(),
+        TopicKind::WithKey,
+      )
+      .unwrap();
+    let subscriber = dp.create_subscriber(&QosPolicies::qos_none()).unwrap();
+    let _reader = subscriber
+      .create_datareader::<RandomData, CDRDeserializerAdapter<RandomData>>(&topic, None)
+      .unwrap();
+    {
+      let db = dp.discovery_db();
+      let db = discovery_db_read(&db);
+      let (user, builtin): (Vec<_>, Vec<_>) = db.get_all_local_topic_readers().partition(|r| {
+        r.reader_proxy
+          .remote_reader_guid
+          .entity_id
+          .kind()
+          .is_user_defined()
+      });
+      assert_eq!(user.len(), 1);
+      assert!(user[0].reader_proxy.multicast_locator_list.is_empty());
+      assert!(!user[0].reader_proxy.unicast_locator_list.is_empty());
+      assert!(builtin
+        .iter()
+        .all(|r| !r.reader_proxy.multicast_locator_list.is_empty()));
+    }
+    let spdp = SpdpDiscoveredParticipantData::from_local_participant(
+      &dp,
+      &None,
+      crate::Duration::from_secs(20),
+    );
+    assert!(spdp.default_multicast_locators.is_empty());
+    assert!(!spdp.default_unicast_locators.is_empty());
+    // Discovery keeps its multicast group.
+    assert!(!spdp.metatraffic_multicast_locators.is_empty());
+  }
+
   #[test]
   fn discdb_subscription_operations() {
     let (discovery_db_event_sender, _discovery_db_event_receiver) =

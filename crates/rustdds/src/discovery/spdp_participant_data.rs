@@ -147,10 +147,13 @@ impl SpdpDiscoveredParticipantData {
       .cloned()
       .unwrap_or_default();
 
-    let default_multicast_locators = dp_locators
-      .get(&USER_TRAFFIC_MUL_LISTENER_TOKEN)
-      .cloned()
-      .unwrap_or_default();
+    // PATCH(unicast-user-data): user traffic is announced on unicast only, as
+    // Fast DDS participants announce it. A Fast DDS writer sends every sample
+    // to each locator a reader announces, so with the multicast group beside
+    // the unicast port each sample arrived twice, and was received, parsed and
+    // dropped as a duplicate once more, in front of the next one. The
+    // multicast listener stays open for peers that send to the group anyway.
+    let default_multicast_locators: Vec<Locator> = Vec::new();
 
     let default_unicast_locators = dp_locators
       .get(&USER_TRAFFIC_LISTENER_TOKEN)
@@ -742,3 +745,4 @@ mod tests {
     }
   }
 }
+

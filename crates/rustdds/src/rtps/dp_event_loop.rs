@@ -404,6 +404,8 @@ impl DPEventLoop {
     preparing_to_stop: &mut bool,
   ) -> bool {
     use std::sync::mpsc::TryRecvError;
+    // PATCH(coalesced-loop-wake): wakes after this point reach the poll again.
+    self.waker.disarm();
     loop {
       match self.stop_poll_receiver.try_recv() {
         Ok(EventLoopCommand::PrepareStop) => {

@@ -1245,12 +1245,19 @@ impl Reader {
   // this reader) likely use of mio channel
   pub fn notify_cache_change(&mut self) {
     // async notify mechanism
-    self
+    // PATCH(wake-outside-lock): take the waker under the lock, wake it after.
+    // Waking inside the lock let the woken task (on this CPU it preempts the
+    // event loop) block at once on the same lock in `set_waker`: two more
+    // context switches per sample. Not lost: the stream stores its waker and
+    // then takes again, and the sample is in the cache before this runs.
+    let waker = self
       .data_reader_waker
       .lock()
       .unwrap() // TODO: unwrap
-      .take() // Take to nullify the reference
-      .map(|w| w.wake_by_ref()); // If Some, call wake_by_ref
+      .take(); // Take to nullify the reference
+    if let Some(w) = waker {
+      w.wake();
+    }
 
     // mio-0.8 / mio-1.2 notify for a caller-owned poll.
     self.poll_event_sender.send();
@@ -1528,6 +1535,63 @@ mod tests {
     assert_eq!(an.reader_sn_state.base(), SequenceNumber::new(0));
     assert_eq!(an.reader_sn_state.iter().count(), 0);
     assert_eq!(an.count, 7);
+  }
+
+  // PATCH(wake-outside-lock)
+  #[test]
+  fn reader_wakes_its_stream_with_the_waker_lock_released() {
+    use std::{
+      sync::atomic::{AtomicU8, Ordering},
+      task::{Wake, Waker},
+    };
+    // 1 = woken with the lock free, 2 = woken while it was held.
+    struct Probe(Arc<Mutex<Option<Waker>>>, AtomicU8);
+    impl Wake for Probe {
+      fn wake(self: Arc<Self>) {
+        self.wake_by_ref()
+      }
+      fn wake_by_ref(self: &Arc<Self>) {
+        let free = self.0.try_lock().is_ok();
+        self.1.store(if free { 1 } else { 2 }, Ordering::SeqCst);
+      }
+    }
+    let dds_cache = Arc::new(RwLock::new(DDSCache::new()));
+    let qos_policy = QosPolicies::qos_none();
+    let topic_cache_handle = dds_cache.write().unwrap().add_new_topic(
+      "wake_outside_lock".to_string(),
+      TypeDesc::new("test_type".to_string()),
+      &qos_policy,
+    );
+    let (notification_sender, _notification_receiver) = crate::mio_source::notification_channel(4);
+    let (_source, poll_event_sender) = mio_source::make_poll_channel().unwrap();
+    let data_reader_waker = Arc::new(Mutex::new(None));
+    let probe = Arc::new(Probe(data_reader_waker.clone(), AtomicU8::new(0)));
+    *data_reader_waker.lock().unwrap() = Some(Waker::from(probe.clone()));
+    let (status_sender, _status_receiver) = sync_status_channel::<DataReaderStatus>(4).unwrap();
+    let (participant_status_sender, _participant_status_receiver) = sync_status_channel(4).unwrap();
+    let (_command_sender, command_receiver) = wake_channel::<ReaderCommand>(4, &LoopWaker::new());
+    let mut reader = Reader::new(
+      ReaderIngredients {
+        guid: GUID::dummy_test_guid(EntityKind::READER_NO_KEY_USER_DEFINED),
+        notification_sender,
+        status_sender,
+        topic_name: "wake_outside_lock".to_string(),
+        topic_cache_handle,
+        like_stateless: false,
+        qos_policy,
+        data_reader_command_receiver: command_receiver,
+        data_reader_waker: data_reader_waker.clone(),
+        poll_event_sender,
+        security_plugins: None,
+        discovery_notify: None,
+      },
+      Rc::new(UDPSender::new(0).unwrap()),
+      new_shared_timer(),
+      participant_status_sender,
+    );
+    reader.notify_cache_change();
+    assert_eq!(probe.1.load(Ordering::SeqCst), 1, "woken, with the lock free");
+    assert!(data_reader_waker.lock().unwrap().is_none(), "the waker is used once");
   }
 
   #[test]

@@ -224,7 +224,14 @@ impl RtpsReaderProxy {
       (DISCOVERY_LISTENER_TOKEN, DISCOVERY_MUL_LISTENER_TOKEN)
     };
     let unicast_locator_list = self_locators.remove(&unicast_token).unwrap_or_default();
-    let multicast_locator_list = self_locators.remove(&multicast_token).unwrap_or_default();
+    // PATCH(unicast-user-data): a user reader announces no multicast locator
+    // (see SpdpDiscoveredParticipantData::from_local_participant); built-in
+    // readers keep the discovery group.
+    let multicast_locator_list = if reader.guid.entity_id.kind().is_user_defined() {
+      Vec::new()
+    } else {
+      self_locators.remove(&multicast_token).unwrap_or_default()
+    };
     Self {
       remote_reader_guid: reader.guid,
       remote_group_entity_id: EntityId::UNKNOWN, // TODO

@@ -73,6 +73,12 @@ struct Inner {
   // Wakers of async producers / ack-waiters parked because the window was full
   // or acknowledgements were still pending. Drained (woken) on any advance.
   wakers: Vec<Waker>,
+
+  // PATCH(condvar-waiters): threads parked on `progress` right now. std's
+  // Condvar::notify_all is a futex syscall whether anyone waits or not, and
+  // the event loop called it after every sample it sent: one syscall per
+  // publication on the loop's way to the next socket.
+  waiters: usize,
 }
 
 struct Shared {
@@ -131,6 +137,7 @@ impl WriterSendBuffer {
           sent_frontier: SequenceNumber::new(0),
           max_retain: max_retain.max(1),
           wakers: Vec::new(),
+          waiters: 0,
         }),
         progress: Condvar::new(),
         writer_guid,
@@ -187,7 +194,26 @@ impl WriterSendBuffer {
     for w in inner.wakers.drain(..) {
       w.wake();
     }
-    progress.notify_all();
+    // PATCH(condvar-waiters): waiters only change under the lock we hold.
+    if inner.waiters > 0 {
+      progress.notify_all();
+    }
+  }
+
+  // PATCH(condvar-waiters): every wait on `progress` goes through here, so
+  // `waiters` counts the parked threads.
+  fn wait_progress<'a>(
+    progress: &Condvar,
+    mut inner: std::sync::MutexGuard<'a, Inner>,
+    timeout: Option<StdDuration>,
+  ) -> std::sync::MutexGuard<'a, Inner> {
+    inner.waiters += 1;
+    let mut inner = match timeout {
+      None => progress.wait(inner).unwrap(),
+      Some(t) => progress.wait_timeout(inner, t).unwrap().0,
+    };
+    inner.waiters -= 1;
+    inner
   }
 
   // --- producer side ---
@@ -218,16 +244,14 @@ impl WriterSendBuffer {
       // Window full: wait for an acknowledgement to free up space.
       match deadline {
         None => {
-          inner = shared.progress.wait(inner).unwrap();
+          inner = Self::wait_progress(&shared.progress, inner, None);
         }
         Some(deadline) => {
           let now = Instant::now();
           if now >= deadline {
             return Admission::WouldBlock;
           }
-          let (guard, _timeout_result) =
-            shared.progress.wait_timeout(inner, deadline - now).unwrap();
-          inner = guard;
+          inner = Self::wait_progress(&shared.progress, inner, Some(deadline - now));
         }
       }
     }
@@ -418,8 +442,7 @@ impl WriterSendBuffer {
       if now >= deadline {
         return false;
       }
-      let (guard, _to) = shared.progress.wait_timeout(inner, deadline - now).unwrap();
-      inner = guard;
+      inner = Self::wait_progress(&shared.progress, inner, Some(deadline - now));
     }
   }
 
@@ -468,6 +491,39 @@ mod tests {
     WriteOptionsBuilder::new()
       .best_effort_may_block(true)
       .build()
+  }
+
+  // PATCH(condvar-waiters): a producer parked on a full window is counted,
+  // and the acknowledgement that frees the window still wakes it.
+  #[test]
+  fn parked_producer_is_counted_and_woken_by_the_ack() {
+    let buf = WriterSendBuffer::new(
+      GUID::GUID_UNKNOWN,
+      "t".to_string(),
+      /* reliable_writer */ true,
+      /* is_builtin */ false,
+      /* volatile */ true,
+      /* window_limit */ 1,
+      /* backlog_limit */ 1000,
+      /* max_retain */ 1,
+    );
+    buf.set_acked_frontier(Some(SequenceNumber::zero()));
+    assert!(admit_now(&buf, WriteOptions::default())); // seq 1 fills the window
+    let producer = {
+      let buf = buf.clone();
+      std::thread::spawn(move || {
+        buf.admit_blocking(WriteOptions::default(), sample(), Some(StdDuration::from_secs(10)))
+      })
+    };
+    let start = std::time::Instant::now();
+    while buf.shared.inner.lock().unwrap().waiters == 0 {
+      assert!(start.elapsed() < StdDuration::from_secs(5), "producer never parked");
+      std::thread::sleep(StdDuration::from_millis(1));
+    }
+    buf.set_acked_frontier(Some(SequenceNumber::new(2)));
+    assert!(matches!(producer.join().unwrap(), Admission::Admitted(_)));
+    assert!(start.elapsed() < StdDuration::from_secs(5), "woken by the ack, not the timeout");
+    assert_eq!(buf.shared.inner.lock().unwrap().waiters, 0);
   }
 
   // A matched reliable reader that has not sent an ACKNACK yet reports
