@@ -14,11 +14,17 @@ import sys
 import time
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
-RELEASE = os.path.join(ROOT, "target", "release")
+# ADAPTIVE_LOS_BENCH_BIN_DIR: another build's release directory, to compare
+# two builds in one run (BENCHMARKS.md, "The DDS hop").
+RELEASE = os.environ.get("ADAPTIVE_LOS_BENCH_BIN_DIR") or os.path.join(ROOT, "target", "release")
 GUIDANCE_NODE = os.path.join(RELEASE, "guidance_node")
 VESSEL_SIM_NODE = os.path.join(RELEASE, "vessel_sim_node")
 RELAY_RS = os.path.join(RELEASE, "examples", "relay")
 FLEET_OBSERVER = os.path.join(RELEASE, "examples", "fleet_observer")
+# The shipped parameters: the Section VI path (the probes' vessel moves on
+# it) and end_of_path continue. A bare guidance_node has no path and waits
+# for one, publishing no reference (the "safe and honest" issue).
+GUIDANCE_PARAMS = ["--params-file", os.path.join(ROOT, "msg_config", "guidance_node.yaml")]
 CLK_TCK = os.sysconf("SC_CLK_TCK")
 PAGE = os.sysconf("SC_PAGE_SIZE")
 

@@ -40,7 +40,7 @@ def measure(kind, distro, domain, a, logdir, extra_env=None):
     mon.wait_ready()
     ros = ["--ros-args", "-r", "__ns:=/vessel"]
     if kind.startswith("rust"):
-        g_argv = [bl.GUIDANCE_NODE] + ros
+        g_argv = [bl.GUIDANCE_NODE] + ros + bl.GUIDANCE_PARAMS
     else:
         g_argv = [bl.venv_python(distro), os.path.join(HERE, "rclpy_anchor.py")] + ros
     guidance = bl.Proc(g_argv, e, os.path.join(logdir, f"guidance_{kind}.log"))

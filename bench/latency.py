@@ -39,7 +39,7 @@ def target_argv(name, distro):
     name = name.removesuffix("+hr")
     ros = ["--ros-args", "-r", "__ns:=/vessel"]
     if name == "guidance_node":
-        return [bl.GUIDANCE_NODE] + ros
+        return [bl.GUIDANCE_NODE] + ros + bl.GUIDANCE_PARAMS
     if name == "relay_rs":
         return [bl.RELAY_RS] + ros
     py = bl.venv_python(distro)

@@ -49,6 +49,8 @@ def run_one(rmw, target, rate, seconds, domain, port, logdir, label):
         e = dict(e, RMW_IMPLEMENTATION="rmw_zenoh_cpp", ZENOH_CONFIG_OVERRIDE=f'connect/endpoints=["{endpoint}"]')
         extra = ["--zenoh-endpoint", endpoint]
     argv = [bl.GUIDANCE_NODE if target == "guidance_node" else bl.RELAY_RS, "--ros-args", "-r", "__ns:=/vessel"]
+    if target == "guidance_node":
+        argv += bl.GUIDANCE_PARAMS
     proc = bl.Proc(argv, e, os.path.join(logdir, f"{label}.log"))
     count = int(seconds * rate)
     warmup = rate  # one second

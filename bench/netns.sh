@@ -13,6 +13,9 @@ source "$ROOT/tests/private_net.sh"
 # the features tests/run_all.sh builds: Zenoh (bench/middleware.sh,
 # bench/fleet.sh --rmw zenoh) and SROS2 (bench/security.sh).
 build_release() {
+  # Another build's binaries (ADAPTIVE_LOS_BENCH_BIN_DIR, bench/benchlib.py)
+  # are taken as they are.
+  [[ -n "${ADAPTIVE_LOS_BENCH_BIN_DIR:-}" ]] && return 0
   (cd "$ROOT" && cargo build --release --features zenoh,security --bins --examples --quiet)
 }
 

@@ -43,7 +43,7 @@ def run_one(secure, keystore, rounds, domain, logdir, label):
     if secure:
         e.update(ROS_SECURITY_ENABLE="true", ROS_SECURITY_STRATEGY="Enforce", ROS_SECURITY_KEYSTORE=keystore)
     t_start = time.monotonic()
-    guidance = bl.Proc([bl.GUIDANCE_NODE, "--ros-args", "--enclave", "/vessel/los_guidance"], e,
+    guidance = bl.Proc([bl.GUIDANCE_NODE, "--ros-args", "--enclave", "/vessel/los_guidance", *bl.GUIDANCE_PARAMS], e,
                        os.path.join(logdir, f"guidance_{label}.log"))
     if not guidance.wait_ready(" up: ", timeout=30):
         raise RuntimeError(f"guidance_node did not start: {guidance.log_path}")
