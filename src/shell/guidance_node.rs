@@ -371,7 +371,13 @@ async fn guidance_loop(
             }
         }
         // One guidance step (or none) from the pose input of this mode.
+        // Biased, in this order: the stop and the timers first (cheap to
+        // poll, and a flood of inputs cannot starve them), then heading,
+        // velocity and path before the pose that steps, so a step uses the
+        // heading that arrived with its position rather than the one before
+        // (select! otherwise picks a ready branch at random).
         let stepped = tokio::select! {
+            biased;
             sig = signals.recv() => {
                 log::info!("{}: {sig:?}: shutting down", st.node.fully_qualified_name());
                 return Ok(LifeEnd::Exit);
@@ -387,14 +393,7 @@ async fn guidance_loop(
                 health @ DdsHealth::Dead { .. } => return Ok(LifeEnd::DdsDied(health)),
                 DdsHealth::Alive | DdsHealth::Unknown => None,
             },
-            Some(msg) = next_of(&mut position_stream) => st.on_position(msg),
-            Some(msg) = next_of(&mut odometry_stream) => st.on_odometry(msg),
-            Some(msg) = next_of(&mut fix_stream) => st.on_fix(msg),
-            Some(msg) = next_of(&mut heading_stream) => { st.on_heading(msg); None }
-            Some(msg) = next_of(&mut imu_stream) => { st.on_imu(msg); None }
-            Some(msg) = velocity_stream.next() => { st.on_velocity(msg); None }
-            Some(msg) = path_stream.next() => { st.on_path(msg); None }
-            Some(msg) = next_of(&mut latched_stream) => { st.on_path(msg); None }
+            _ = diag_timer.tick() => { st.on_diagnostics_tick(); None }
             _ = latched_check.tick(), if look_for_latched => {
                 match st.latched_path_reader() {
                     Ok(None) => {}
@@ -409,7 +408,14 @@ async fn guidance_loop(
                 }
                 None
             }
-            _ = diag_timer.tick() => { st.on_diagnostics_tick(); None }
+            Some(msg) = next_of(&mut heading_stream) => { st.on_heading(msg); None }
+            Some(msg) = next_of(&mut imu_stream) => { st.on_imu(msg); None }
+            Some(msg) = velocity_stream.next() => { st.on_velocity(msg); None }
+            Some(msg) = path_stream.next() => { st.on_path(msg); None }
+            Some(msg) = next_of(&mut latched_stream) => { st.on_path(msg); None }
+            Some(msg) = next_of(&mut position_stream) => st.on_position(msg),
+            Some(msg) = next_of(&mut odometry_stream) => st.on_odometry(msg),
+            Some(msg) = next_of(&mut fix_stream) => st.on_fix(msg),
         };
         if let Some(stepped) = stepped {
             st.answer(stepped);
