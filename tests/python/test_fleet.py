@@ -33,6 +33,7 @@ from node_harness import (
     sim_bin,
     wrap_deg,
 )
+from test_dds_survival import REBUILT, close_in_process, dds_threads, event_loop_epoll_fd
 from test_nodes_lifecycle import ACTIVE, DEACTIVATE, INACTIVE, Lifecycle, Vessel
 
 DOMAIN = 77
@@ -238,6 +239,10 @@ T_END_S = 250.0
 
 
 def test_two_pairs_in_two_containers_each_learn_their_own_current(tmp_path):
+    """And when the guidance container's DDS event loop dies (its epoll
+    closed in the process, as test_dds_survival does to a lone node), both
+    members rebuild onto one new shared participant and keep what they
+    learned."""
     from geometry_msgs.msg import Vector3Stamped
 
     sim_params = tmp_path / "fleet_sim.yaml"
@@ -296,6 +301,31 @@ def test_two_pairs_in_two_containers_each_learn_their_own_current(tmp_path):
             assert abs(got_speed - speed) < 0.02, (b, got_speed)
             assert abs(wrap_deg(got_dir - direction)) < 1.0, (b, got_dir)
             assert abs(out.latest["tracking_error"].vector.y) < 0.1
+
+        # The shared DDS side dies under both members.
+        assert len(dds_threads(guidance.proc.pid)) == 2
+        rebuilds = guidance.output().count(REBUILT)
+        close_in_process(guidance.proc.pid, event_loop_epoll_fd(guidance.proc.pid))
+        session.spin_until(
+            lambda: guidance.output().count(REBUILT) >= rebuilds + len(PAIRS),
+            timeout=5.0,
+            what="each member noticing the shared event loop died",
+        )
+        for b, (speed, direction) in PAIRS.items():
+            out = outs[b]
+            n0 = out.count["heading_ref"]
+            session.spin_until(
+                lambda: out.count["heading_ref"] >= n0 + 20, timeout=15.0, what=f"{b}'s references after the rebuild"
+            )
+            # Learned before, kept through the rebuild: already on the truth.
+            got_speed = out.latest["current/speed"].data
+            got_dir = math.degrees(out.latest["current/direction"].data)
+            print(f"{b} after the rebuild: Uc_hat={got_speed:.4f} m/s beta_c_hat={got_dir:.3f} deg")
+            assert abs(got_speed - speed) < 0.02, (b, got_speed)
+            assert abs(wrap_deg(got_dir - direction)) < 1.0, (b, got_dir)
+        # One new participant for the container, not one per member.
+        assert len(dds_threads(guidance.proc.pid)) == 2, dds_threads(guidance.proc.pid)
+        assert guidance.proc.poll() is None
     finally:
         if sim is not None:
             assert sim.stop() == 0, sim.output()
