@@ -275,32 +275,37 @@ impl GuidanceIo {
             names.world_id(frame),
             names.body_id(frame),
         );
+        // The heading reference leaves at once; the other eight together,
+        // one wake of the DDS event loop instead of eight (each of which
+        // could preempt this thread).
         self.tally
             .check("heading_ref", self.heading_ref.publish(m.heading_ref));
-        self.tally
-            .check("surge_ref", self.surge_ref.publish(m.surge_ref));
-        self.tally.check(
-            "heading_ref_stamped",
-            self.heading_ref_stamped.publish(m.heading_ref_stamped),
-        );
-        self.tally.check(
-            "surge_ref_stamped",
-            self.surge_ref_stamped.publish(m.surge_ref_stamped),
-        );
-        if let Some((speed, direction, velocity)) = m.current {
+        adaptive_los_ros::publish_together(|| {
             self.tally
-                .check("current/speed", self.current_speed.publish(speed));
+                .check("surge_ref", self.surge_ref.publish(m.surge_ref));
             self.tally.check(
-                "current/direction",
-                self.current_direction.publish(direction),
+                "heading_ref_stamped",
+                self.heading_ref_stamped.publish(m.heading_ref_stamped),
             );
-            self.tally
-                .check("current/velocity", self.current_velocity.publish(velocity));
-        }
-        self.tally.check(
-            "tracking_error",
-            self.tracking_error.publish(m.tracking_error),
-        );
+            self.tally.check(
+                "surge_ref_stamped",
+                self.surge_ref_stamped.publish(m.surge_ref_stamped),
+            );
+            if let Some((speed, direction, velocity)) = m.current {
+                self.tally
+                    .check("current/speed", self.current_speed.publish(speed));
+                self.tally.check(
+                    "current/direction",
+                    self.current_direction.publish(direction),
+                );
+                self.tally
+                    .check("current/velocity", self.current_velocity.publish(velocity));
+            }
+            self.tally.check(
+                "tracking_error",
+                self.tracking_error.publish(m.tracking_error),
+            );
+        });
     }
 }
 

@@ -233,8 +233,13 @@ impl SimIo {
         );
     }
 
-    /// The sensor messages of one sample set, stamped with its time.
+    /// The sensor messages of one sample set, stamped with its time. They
+    /// leave together: one wake of the DDS event loop per sample set.
     fn publish_nav(&self, s: &SimOutput) {
+        adaptive_los_ros::publish_together(|| self.publish_nav_now(s));
+    }
+
+    fn publish_nav_now(&self, s: &SimOutput) {
         let stamp = time_from_secs(s.t_s);
         let planar = |x: f64, y: f64| Vector3 { x, y, z: 0.0 };
         let m = &s.measured;

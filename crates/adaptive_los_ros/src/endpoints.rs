@@ -258,6 +258,16 @@ pub async fn reply<Req, Resp>(
     }
 }
 
+/// Runs `f`, whose publications leave together when it returns: on DDS the
+/// event loop is woken once, not at each write (RustDDS
+/// `PATCH(batched-writes)`). A node publishing nine topics per step was
+/// otherwise preempted by the event loop at each of them on a busy CPU
+/// (BENCHMARKS.md, "The DDS hop"). Samples are queued as they are
+/// published; only their transmission waits. Zenoh sends at each publish.
+pub fn publish_together<R>(f: impl FnOnce() -> R) -> R {
+    rustdds::batched_writes(f)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -69,6 +69,7 @@ pub use context::{
     context_from_env, create_context, create_context_secured, ContextConfig, ContextError,
     DiscoveryRange,
 };
+pub use endpoints::publish_together;
 pub use error::RosError;
 pub use middleware::{
     BackendError, Context, LogLevel, MessageInfo, Publisher, ReadError, Rmw, Server, Subscription,

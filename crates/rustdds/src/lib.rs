@@ -227,6 +227,8 @@ pub use dds::{
 /// Needed to specify serialized data representation in case it is other than
 /// CDR.
 pub use serialization::RepresentationIdentifier;
+/// PATCH(batched-writes)
+pub use polling::batched_writes;
 #[doc(inline)]
 pub use serialization::{
   CDRDeserializerAdapter, CDRSerializerAdapter, CdrDeserializer, CdrSerializer,

@@ -57,6 +57,9 @@ impl LoopWaker {
 
   pub(crate) fn wake(&self) {
     if let Some(waker) = self.slot.get() {
+      if defer_on_this_thread(self) {
+        return; // PATCH(batched-writes): rung when the batch ends
+      }
       if self.pending.swap(true, Ordering::AcqRel) {
         return; // PATCH(coalesced-loop-wake): the loop is due to wake anyway
       }
@@ -74,6 +77,52 @@ impl LoopWaker {
   pub(crate) fn disarm(&self) {
     self.pending.swap(false, Ordering::AcqRel);
   }
+}
+
+// PATCH(batched-writes): the loops to wake when this thread's batch ends;
+// `None` outside a batch.
+thread_local! {
+  static BATCH: std::cell::RefCell<Option<Vec<LoopWaker>>> = const { std::cell::RefCell::new(None) };
+}
+
+fn defer_on_this_thread(waker: &LoopWaker) -> bool {
+  BATCH.with(|batch| match batch.borrow_mut().as_mut() {
+    Some(deferred) => {
+      if !deferred.iter().any(|w| Arc::ptr_eq(&w.slot, &waker.slot)) {
+        deferred.push(waker.clone());
+      }
+      true
+    }
+    None => false,
+  })
+}
+
+/// PATCH(batched-writes): runs `f` with the event-loop wakes of this
+/// thread's writes held back, and rings each loop once when `f` returns
+/// (or panics). A node publishing several topics per step otherwise woke
+/// the event loop at its first write, and on a busy CPU the loop preempted
+/// the node there and again at each later write. The samples are admitted
+/// as they are written; only their transmission waits for the batch's end.
+/// Nested batches join the outer one.
+pub fn batched_writes<R>(f: impl FnOnce() -> R) -> R {
+  // Rings the held-back wakes at the end of the outermost batch, also when
+  // `f` unwinds.
+  struct Ring;
+  impl Drop for Ring {
+    fn drop(&mut self) {
+      let deferred = BATCH.with(|batch| batch.borrow_mut().take());
+      for waker in deferred.into_iter().flatten() {
+        waker.wake();
+      }
+    }
+  }
+  let nested = BATCH.with(|batch| batch.borrow().is_some());
+  if nested {
+    return f(); // an outer batch keeps collecting
+  }
+  BATCH.with(|batch| *batch.borrow_mut() = Some(Vec::new()));
+  let _ring = Ring;
+  f()
 }
 
 /// Bounded queue whose send wakes `waker`'s poll.
@@ -383,6 +432,35 @@ mod tests {
     waker.disarm();
     waker.wake();
     assert!(woke(&mut poll), "a wake after disarm reaches the poll");
+  }
+
+  // PATCH(batched-writes)
+  #[test]
+  fn a_batch_rings_each_loop_once_when_it_ends() {
+    let mut poll = Poll::new().unwrap();
+    let waker = LoopWaker::new();
+    waker.install(&poll, Token(1)).unwrap();
+    let (tx, rx) = wake_channel::<u32>(8, &waker);
+    batched_writes(|| {
+      tx.try_send(1).unwrap();
+      batched_writes(|| tx.try_send(2).unwrap()); // joins the outer batch
+      assert!(!woke(&mut poll), "nothing rung inside the batch");
+    });
+    assert!(woke(&mut poll), "rung once the batch ended");
+    waker.disarm();
+    assert_eq!((rx.try_recv().ok(), rx.try_recv().ok()), (Some(1), Some(2)));
+    // A batch that unwinds still rings.
+    let unwound = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+      batched_writes(|| {
+        tx.try_send(3).unwrap();
+        panic!("in the batch");
+      })
+    }));
+    assert!(unwound.is_err());
+    assert!(woke(&mut poll));
+    tx.try_send(4).unwrap();
+    waker.disarm(); // outside a batch, wakes are immediate again
+    assert_eq!(rx.try_recv().ok(), Some(3));
   }
 
   #[test]
