@@ -320,9 +320,12 @@ def test_an_upstream_warning_flood_is_limited_and_counted():
         diags = []
         s.node.create_subscription(DiagnosticArray, "/diagnostics", lambda m: diags.extend(m.status), 50)
         s.spin_until(lambda: pub.get_subscription_count() > 0, timeout=20.0, what="guidance matched")
+        # 2 s at up to 2 kHz, and at least 1000 stamps however loaded the
+        # machine is (a busy one sends fewer in 2 s).
         t_end = time.monotonic() + 2.0
+        t_cap = t_end + 13.0
         sent = 0
-        while time.monotonic() < t_end:
+        while (time.monotonic() < t_end or sent < 1000) and time.monotonic() < t_cap:
             m = PointStamped()
             m.header.stamp.sec = 1
             m.header.stamp.nanosec = 1_500_000_000 + sent
@@ -340,7 +343,7 @@ def test_an_upstream_warning_flood_is_limited_and_counted():
         )
         lines = [line for line in g.output().splitlines() if "fractional part" in line]
         print(f"{sent} stamps with nanosec >= 1e9: {len(lines)} console lines")
-        assert sent > 1000
+        assert sent >= 1000
         assert 1 <= len(lines) <= 2, lines
     finally:
         g.stop()
