@@ -56,10 +56,14 @@ impl LoopWaker {
   }
 
   pub(crate) fn wake(&self) {
+    if self.slot.get().is_some() && defer_on_this_thread(self) {
+      return; // PATCH(batched-writes): rung when the batch ends
+    }
+    self.wake_now();
+  }
+
+  fn wake_now(&self) {
     if let Some(waker) = self.slot.get() {
-      if defer_on_this_thread(self) {
-        return; // PATCH(batched-writes): rung when the batch ends
-      }
       if self.pending.swap(true, Ordering::AcqRel) {
         return; // PATCH(coalesced-loop-wake): the loop is due to wake anyway
       }
@@ -83,6 +87,17 @@ impl LoopWaker {
 // `None` outside a batch.
 thread_local! {
   static BATCH: std::cell::RefCell<Option<Vec<LoopWaker>>> = const { std::cell::RefCell::new(None) };
+}
+
+/// PATCH(batched-writes): rings now what this thread's batch holds back
+/// (the batch goes on). A writer about to wait for room in its send window
+/// calls this first: the samples it waits on may be the batch's own, not yet
+/// sent.
+pub(crate) fn ring_batched_wakes() {
+  let deferred = BATCH.with(|batch| batch.borrow_mut().as_mut().map(std::mem::take));
+  for waker in deferred.into_iter().flatten() {
+    waker.wake_now();
+  }
 }
 
 fn defer_on_this_thread(waker: &LoopWaker) -> bool {
@@ -112,7 +127,7 @@ pub fn batched_writes<R>(f: impl FnOnce() -> R) -> R {
     fn drop(&mut self) {
       let deferred = BATCH.with(|batch| batch.borrow_mut().take());
       for waker in deferred.into_iter().flatten() {
-        waker.wake();
+        waker.wake_now();
       }
     }
   }

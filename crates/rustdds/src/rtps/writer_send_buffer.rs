@@ -207,6 +207,9 @@ impl WriterSendBuffer {
     mut inner: std::sync::MutexGuard<'a, Inner>,
     timeout: Option<StdDuration>,
   ) -> std::sync::MutexGuard<'a, Inner> {
+    // PATCH(batched-writes): what we wait for may sit behind this thread's
+    // held-back wakes.
+    crate::polling::ring_batched_wakes();
     inner.waiters += 1;
     let mut inner = match timeout {
       None => progress.wait(inner).unwrap(),
@@ -280,6 +283,7 @@ impl WriterSendBuffer {
       ))
     } else {
       register_waker(&mut inner.wakers, waker);
+      crate::polling::ring_batched_wakes(); // PATCH(batched-writes)
       Err((write_options, data))
     }
   }
@@ -524,6 +528,40 @@ mod tests {
     assert!(matches!(producer.join().unwrap(), Admission::Admitted(_)));
     assert!(start.elapsed() < StdDuration::from_secs(5), "woken by the ack, not the timeout");
     assert_eq!(buf.shared.inner.lock().unwrap().waiters, 0);
+  }
+
+  // PATCH(batched-writes): a write that must wait for room rings what its
+  // thread's batch holds back first, since it may be waiting on those.
+  #[test]
+  fn a_write_that_waits_inside_a_batch_rings_the_batch_first() {
+    use mio1::{Events, Poll, Token};
+
+    use crate::polling::{batched_writes, wake_channel, LoopWaker};
+    let mut poll = Poll::new().unwrap();
+    let waker = LoopWaker::new();
+    waker.install(&poll, Token(1)).unwrap();
+    let (tx, _rx) = wake_channel::<u32>(8, &waker);
+    let buf = WriterSendBuffer::new(
+      GUID::GUID_UNKNOWN,
+      "t".to_string(),
+      /* reliable_writer */ true,
+      /* is_builtin */ false,
+      /* volatile */ true,
+      /* window_limit */ 1,
+      /* backlog_limit */ 1000,
+      /* max_retain */ 1,
+    );
+    buf.set_acked_frontier(Some(SequenceNumber::zero()));
+    batched_writes(|| {
+      tx.try_send(1).unwrap(); // held back
+      assert!(admit_now(&buf, WriteOptions::default())); // fills the window
+      // Must wait (20 ms, then gives up): the held-back wake goes out first.
+      let waited = buf.admit_blocking(WriteOptions::default(), sample(), Some(StdDuration::from_millis(20)));
+      assert!(matches!(waited, Admission::WouldBlock));
+      let mut events = Events::with_capacity(4);
+      poll.poll(&mut events, Some(StdDuration::from_millis(50))).unwrap();
+      assert!(!events.is_empty(), "rung before waiting, inside the batch");
+    });
   }
 
   // A matched reliable reader that has not sent an ACKNACK yet reports
