@@ -117,7 +117,12 @@ def summary(res):
     def q(v, p):
         return sorted(v)[min(len(v) - 1, int(len(v) * p))]
     rows = []
-    for k, v in list(res["segments_us"].items()) + [("to the probe's Python awake", res["to_probe_awake_us"])]:
+    # The target's share per step (the median of the sums, not the sum of
+    # the medians), as BENCHMARKS.md's A+B+C column.
+    a, b, c = (res["segments_us"][k] for k in SEGMENTS[:3])
+    share = [x + y + z for x, y, z in zip(a, b, c)]
+    extra = [("A+B+C the target's share", share), ("to the probe's Python awake", res["to_probe_awake_us"])]
+    for k, v in list(res["segments_us"].items()) + extra:
         if v:
             rows.append((k, statistics.median(v), q(v, 0.9)))
     return rows

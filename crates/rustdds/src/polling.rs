@@ -28,8 +28,8 @@ use crate::structure::guid::EntityId;
 /// PATCH(coalesced-loop-wake): a wake while an earlier one is still pending
 /// (not yet followed by [`disarm`](Self::disarm)) writes nothing. Every
 /// DataWriter write rings this waker, and each ring was one write(2) to the
-/// eventfd: a node that publishes six topics per step made six syscalls, five
-/// of them while the loop was already due to wake. The loop disarms before it
+/// eventfd: a node that publishes nine topics per step made nine syscalls,
+/// eight of them while the loop was already due to wake. The loop disarms before it
 /// drains its queues, so anything queued after a skipped wake is drained.
 #[derive(Clone)]
 pub(crate) struct LoopWaker {
